@@ -5,7 +5,7 @@
     .venv/bin/python scripts/regen_golden.py --check    # only report differences, exit 1 if any
 
 Regenerate only after an intended change of the models or the controller, and say why in the commit.
-tests/teleop/test_golden.py re-runs each stored script and compares (tolerances: teleop.trajectory.Tolerance).
+tests/teleop/test_golden.py re-runs each stored script and compares (tolerances: teleop.control.trajectory.Tolerance).
 """
 
 from __future__ import annotations
@@ -14,10 +14,10 @@ import argparse
 import sys
 from pathlib import Path
 
-from teleop.command_script import parse_command_script
-from teleop.jogging import JogConfig
-from teleop.script_runner import run_script
-from teleop.trajectory import Trajectory
+from teleop.commands.script import parse_command_script
+from teleop.control.jogging import JogConfig
+from teleop.control.script_runner import run_script
+from teleop.control.trajectory import Trajectory
 
 GOLDEN_DIR = Path(__file__).resolve().parents[1] / "tests" / "golden"
 

@@ -7,29 +7,29 @@ command line's ``--help`` stay fast.
 
 from importlib import import_module
 
-from teleop.command_script import ScriptEntry, format_command_script, parse_command_script
-from teleop.commands import Command, CommandMap
+from teleop.commands.script import ScriptEntry, format_command_script, parse_command_script
+from teleop.commands.command import Command, CommandMap
 from teleop.errors import CommandError, ModelError, TeleopError
 
 _LAZY = {
-    "ArmModel": "teleop.arm_model",
-    "Cell": "teleop.cell",
-    "JogConfig": "teleop.jogging",
-    "JogController": "teleop.jogging",
-    "JogMode": "teleop.jogging",
-    "JogStatus": "teleop.jogging",
-    "JogRun": "teleop.script_runner",
-    "run_script": "teleop.script_runner",
-    "Recorder": "teleop.recorder",
-    "RecorderError": "teleop.recorder",
-    "read_rrd": "teleop.recorder",
+    "ArmModel": "teleop.sim.arm_model",
+    "Cell": "teleop.sim.cell",
+    "JogConfig": "teleop.control.jogging",
+    "JogController": "teleop.control.jogging",
+    "JogMode": "teleop.control.jogging",
+    "JogStatus": "teleop.control.jogging",
+    "JogRun": "teleop.control.script_runner",
+    "run_script": "teleop.control.script_runner",
+    "Recorder": "teleop.recording.recorder",
+    "RecorderError": "teleop.recording.recorder",
+    "read_rrd": "teleop.recording.recorder",
     "Session": "teleop.session",
     "SessionConfig": "teleop.session",
     "SessionError": "teleop.session",
     "SessionResult": "teleop.session",
-    "SuctionConfig": "teleop.suction",
-    "SuctionResult": "teleop.suction",
-    "Trajectory": "teleop.trajectory",
+    "SuctionConfig": "teleop.sim.suction",
+    "SuctionResult": "teleop.sim.suction",
+    "Trajectory": "teleop.control.trajectory",
 }
 
 

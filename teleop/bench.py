@@ -68,7 +68,7 @@ def _timed(fn: Callable[[], object], reps: int) -> list[float]:
 
 # ------------------------------------------------------------------------------------------------------
 def bench_parser(reps: int) -> BenchResult:
-    from glove.cyberglove_protocol import RecordParser, encode_record
+    from glove.cyberglove.protocol import RecordParser, encode_record
 
     rng = np.random.default_rng(SEED)
     n = 10_000
@@ -87,20 +87,20 @@ def bench_parser(reps: int) -> BenchResult:
 
 
 def bench_simulate(reps: int) -> BenchResult:
-    from glove.scripts import paper_test_sequence
-    from glove.simulated import population, simulate_session
+    from glove.sim.scripts import paper_test_sequence
+    from glove.sim.simulated import population, simulate_session
 
     user = population([1], seed=SEED)[0]
     script = paper_test_sequence(100)
     secs = _timed(lambda: simulate_session(script, user, seed=SEED), reps)
     return _result("simulate the paper's 100-repetition test sequence, one user", "s", secs, 5.0, "lower",
-                   "glove.simulated.simulate_session(paper_test_sequence(100)) (issue 3: under 5 s)")
+                   "glove.sim.simulated.simulate_session(paper_test_sequence(100)) (issue 3: under 5 s)")
 
 
 def _small_spotter():
-    from glove.handshapes import PAPER_GESTURES
-    from glove.scripts import paper_test_sequence, training_demonstrations
-    from glove.simulated import population, simulate_session
+    from glove.sim.handshapes import PAPER_GESTURES
+    from glove.sim.scripts import paper_test_sequence, training_demonstrations
+    from glove.sim.simulated import population, simulate_session
     from spotting import SpotterConfig, train_spotter
 
     user = population([1], seed=SEED)[0]
@@ -128,7 +128,7 @@ def bench_spotter_push(reps: int, spotter_and_test=None) -> BenchResult:
 
 def bench_trainers(reps: int) -> list[BenchResult]:
     from spotting.mlp import MLP
-    from spotting.trainers import BackpropMomentum, IRpropPlus
+    from spotting.training.trainers import BackpropMomentum, IRpropPlus
 
     rng = np.random.default_rng(SEED)
     k, n = 10, 600
@@ -160,9 +160,9 @@ def bench_trainers(reps: int) -> list[BenchResult]:
 
 
 def bench_control_tick(reps: int) -> list[BenchResult]:
-    from teleop.cell import Cell
-    from teleop.commands import Command
-    from teleop.jogging import JogController
+    from teleop.sim.cell import Cell
+    from teleop.commands.command import Command
+    from teleop.control.jogging import JogController
 
     ticks = 300
     medians = []
@@ -180,14 +180,14 @@ def bench_control_tick(reps: int) -> list[BenchResult]:
     tick = _result("control tick: mink IK + 5 physics steps", "ms", medians, 10.0, "lower",
                    f"median over {ticks} ticks of X+/Z- jogging; 10 ms is the 100 Hz budget")
 
-    from teleop.command_script import parse_command_script
-    from teleop.script_runner import run_script
+    from teleop.commands.script import parse_command_script
+    from teleop.control.script_runner import run_script
 
     entries = parse_command_script("X+ 2; RZ+ 1; Z- 2; Y- 2; SAVE_POSE 0; X- 1; RETURN_TO_POSE 1.5; STOP 0.5")
     secs = _timed(lambda: run_script(entries), max(1, reps // 2))
     sim_s = 10.0
     rt = _result("jog a 10 s command script, real-time factor", "x", [sim_s / s for s in secs], 1.0, "higher",
-                 "teleop.script_runner.run_script; simulated seconds per wall second")
+                 "teleop.control.script_runner.run_script; simulated seconds per wall second")
     return [tick, rt]
 
 
@@ -195,9 +195,9 @@ def bench_recorder(reps: int) -> BenchResult:
     import tempfile
     from pathlib import Path
 
-    from teleop.cell import Cell
-    from teleop.commands import Command
-    from teleop.recorder import Recorder
+    from teleop.sim.cell import Cell
+    from teleop.commands.command import Command
+    from teleop.recording.recorder import Recorder
 
     cell = Cell()
     pos, quat = cell.tcp_pose()
@@ -216,17 +216,17 @@ def bench_recorder(reps: int) -> BenchResult:
                     rec.log_command(t, Command.X_PLUS)
             secs.append(time.perf_counter() - t0)
     return _result("Rerun recorder, 10 000 ticks (TCP + bodies + command) incl. close", "s", secs, 1.0, "lower",
-                   "teleop.recorder.Recorder buffered with send_columns")
+                   "teleop.recording.recorder.Recorder buffered with send_columns")
 
 
 def bench_reproduce() -> BenchResult:
-    from spotting.experiments import run_experiments
+    from spotting.experiments.runner import run_experiments
 
     t0 = time.perf_counter()
     run_experiments((1, 2, 3, 4), jobs=2)
     s = time.perf_counter() - t0
     return _result("reproduce Tests 1-4 (paper and ours)", "s", [s], 120.0, "lower",
-                   "spotting.experiments.run_experiments with the defaults of `glove-teleop reproduce`, 2 jobs")
+                   "spotting.experiments.runner.run_experiments with the defaults of `glove-teleop reproduce`, 2 jobs")
 
 
 def run_bench(quick: bool = False, progress: Callable[[str], None] | None = None) -> list[BenchResult]:

@@ -2,7 +2,7 @@
 
 The glove's sample clock drives everything (DESIGN §4). Session time ``s`` is the sample's ``t`` minus
 the first sample's ``t``. The control loop ticks every ``control_period_s`` (100 Hz); tick ``k`` starts
-at ``s = k * control_period_s``. The interleaving is the one of :func:`teleop.script_runner.run_script`:
+at ``s = k * control_period_s``. The interleaving is the one of :func:`teleop.control.script_runner.run_script`:
 when a sample arrives at ``s``, every tick that starts before ``s`` runs first, then the sample is spotted
 and its command handed to the controller (on the controller's clock), so the tick starting at ``s`` sees
 it. After the last sample (or at ``duration_s``) the ticks up to the end time run. Nothing waits on the
@@ -27,7 +27,7 @@ from numpy.typing import NDArray
 
 from glove.layout import SAMPLE_PERIOD_S
 from glove.source import GloveSource
-from teleop.commands import Command, CommandMap
+from teleop.commands.command import Command, CommandMap
 from teleop.errors import TeleopError
 
 __all__ = ["Session", "SessionConfig", "SessionError", "SessionResult"]
@@ -130,9 +130,9 @@ class Session:
         source: the glove stream (serial, replay or simulated); closed by the caller.
         spotter: a :class:`spotting.spotter.Spotter`; reset at the start of :meth:`run`.
         command_map: (gesture, button) → command; must know every gesture class of the spotter.
-        controller: a :class:`teleop.jogging.JogController` driving ``cell``.
-        cell: the :class:`teleop.cell.Cell`.
-        recorder: a :class:`teleop.recorder.Recorder`, or None.
+        controller: a :class:`teleop.control.jogging.JogController` driving ``cell``.
+        cell: the :class:`teleop.sim.cell.Cell`.
+        recorder: a :class:`teleop.recording.recorder.Recorder`, or None.
         config: the clock settings.
 
     Raises:

@@ -77,7 +77,7 @@ def _run_model(args: argparse.Namespace) -> int:
     import time
 
     from spotting.features import FeatureExtractor
-    from spotting.metrics import StreamMetrics, static_metrics, stream_metrics
+    from spotting.evaluation.metrics import StreamMetrics, static_metrics, stream_metrics
     from spotting.spotter import Spotter
     from teleop.cli.train import load_recordings
 
@@ -141,9 +141,9 @@ def _run_model(args: argparse.Namespace) -> int:
 
 
 def _run_uc2017(args: argparse.Namespace) -> int:
-    from glove.uc2017 import load_uc2017
+    from glove.datasets.uc2017 import load_uc2017
     from spotting.errors import SpottingError
-    from spotting.uc2017_eval import LouoSettings, evaluate_louo
+    from spotting.experiments.uc2017_louo import LouoSettings, evaluate_louo
 
     configs = tuple(c.strip() for c in args.configs.split(",") if c.strip())
     try:

@@ -33,9 +33,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def load_any(path: Path):
     """The recording at ``path`` and whether it was recovered from a partial folder."""
-    from glove.csv_io import load_csv
-    from glove.recording import load_recording
-    from glove.recording_writer import PARTIAL_SUFFIX, recover_recording
+    from glove.io.csv_io import load_csv
+    from glove.io.recording import load_recording
+    from glove.io.recording_writer import PARTIAL_SUFFIX, recover_recording
 
     if path.is_dir() and path.name.endswith(PARTIAL_SUFFIX):
         return recover_recording(path), True
@@ -45,11 +45,11 @@ def load_any(path: Path):
 
 
 def summarize(rec, path: Path | None = None, partial: bool = False) -> dict:
-    """A JSON-ready summary of a :class:`~glove.recording.Recording`."""
+    """A JSON-ready summary of a :class:`~glove.io.recording.Recording`."""
     import numpy as np
 
     from glove.layout import CHANNEL_NAMES, RANGE_HI_DEG, RANGE_LO_DEG
-    from glove.recording import NO_LABEL, Phase
+    from glove.io.recording import NO_LABEL, Phase
 
     n = len(rec)
     margin = OUT_OF_RANGE_MARGIN * (RANGE_HI_DEG - RANGE_LO_DEG)

@@ -55,7 +55,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from teleop.command_script import parse_command_script, script_duration_s
+    from teleop.commands.script import parse_command_script, script_duration_s
 
     entries = parse_command_script(args.commands)
     total = script_duration_s(entries)
@@ -66,9 +66,9 @@ def run(args: argparse.Namespace) -> int:
     if args.json is not None and not args.json.parent.is_dir():
         raise UsageError(f"--json {args.json}: folder {args.json.parent} does not exist")
 
-    from teleop.jogging import JogConfig
-    from teleop.recorder import Recorder
-    from teleop.script_runner import run_script
+    from teleop.control.jogging import JogConfig
+    from teleop.recording.recorder import Recorder
+    from teleop.control.script_runner import run_script
 
     config = JogConfig(mode=args.mode, linear_speed_mps=args.speed, angular_speed_rps=args.angular_speed)
     progress = common.Progress("jog", quiet=args.quiet)

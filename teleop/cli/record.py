@@ -41,9 +41,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from glove.calibration import Calibration
-    from glove.cyberglove import CyberGloveII
+    from glove.cyberglove.driver import CyberGloveII
     from glove.errors import GloveError
-    from glove.recording_writer import RecordingWriter, partial_dir
+    from glove.io.recording_writer import RecordingWriter, partial_dir
 
     out = args.out if args.out.suffix == ".npz" else args.out.with_name(args.out.name + ".npz")
     if not out.parent.is_dir():

@@ -96,8 +96,8 @@ def _open_source(args: argparse.Namespace):
     if kind != "sim" and (args.script is not None or args.gestures is not None):
         raise UsageError("--script and --gestures are for --glove sim only")
     if kind == "sim" and not rest:
-        from glove.scripts import script_by_name, scripted
-        from glove.simulated import SimulatedGlove, population
+        from glove.sim.scripts import script_by_name, scripted
+        from glove.sim.simulated import SimulatedGlove, population
 
         if args.script is not None:
             script = script_by_name(args.script)
@@ -110,13 +110,13 @@ def _open_source(args: argparse.Namespace):
         user = population([args.user], seed=args.seed)[0]
         return SimulatedGlove(script, user, seed=args.seed)
     if kind == "replay":
-        from glove.replay import ReplaySource
+        from glove.io.replay import ReplaySource
 
         if not Path(rest).is_file():
             raise UsageError(f"--glove replay:{rest}: no such file")
         return ReplaySource(rest)
     if kind == "serial":
-        from glove.cyberglove import CyberGloveII
+        from glove.cyberglove.driver import CyberGloveII
 
         return CyberGloveII(rest)
     raise UsageError(f"--glove {spec}: expected sim, replay:FILE or serial:PORT")
@@ -135,16 +135,16 @@ def run(args: argparse.Namespace) -> int:
 
     from glove.errors import SerialGloveError
     from spotting.spotter import Spotter
-    from teleop.commands import CommandMap
+    from teleop.commands.command import CommandMap
 
     spotter = Spotter.load(args.model)
     cmap = CommandMap.from_json(args.command_map) if args.command_map is not None else CommandMap.paper()
     cmap.check_gestures(spotter.gesture_classes)  # names the missing gestures → exit 2
     source = _open_source(args)
     try:
-        from teleop.cell import Cell
-        from teleop.jogging import JogConfig, JogController
-        from teleop.recorder import Recorder
+        from teleop.sim.cell import Cell
+        from teleop.control.jogging import JogConfig, JogController
+        from teleop.recording.recorder import Recorder
         from teleop.session import Session
 
         cell = Cell()

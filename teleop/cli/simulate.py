@@ -32,7 +32,7 @@ def _user_ids(text: str) -> list[int]:
 
 
 def add_arguments(parser) -> None:
-    from glove.scripts import SCRIPT_NAMES
+    from glove.sim.scripts import SCRIPT_NAMES
 
     parser.add_argument(
         "--out",
@@ -76,7 +76,7 @@ def add_arguments(parser) -> None:
 
 
 def _config(text: str | None):
-    from glove.simulated import SimConfig
+    from glove.sim.simulated import SimConfig
 
     if text is None:
         return SimConfig()
@@ -99,8 +99,8 @@ def _config(text: str | None):
 def run(args) -> int:
     import numpy as np
 
-    from glove.scripts import script_by_name
-    from glove.simulated import population, simulate
+    from glove.sim.scripts import script_by_name
+    from glove.sim.simulated import population, simulate
 
     if args.out is None and not args.stats:
         raise UsageError("give --out FILE (and/or --stats)")
@@ -138,7 +138,7 @@ def run(args) -> int:
             f"script {script.name} ({len(script)} steps per user), seed {args.seed}"
         )
     if args.stats:
-        from glove.spread_fit import format_table, ratios, real_spreads, simulated_spreads
+        from glove.sim.spread_fit import format_table, ratios, real_spreads, simulated_spreads
 
         real = real_spreads(args.data)
         sim = simulated_spreads(config, seed=args.seed)

@@ -67,16 +67,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def load_recordings(paths: list[Path]):
     """Read every file (.npz recording or .csv export)."""
-    from glove.csv_io import load_csv
-    from glove.recording import load_recording
+    from glove.io.csv_io import load_csv
+    from glove.io.recording import load_recording
 
     return [load_csv(p) if p.suffix.lower() == ".csv" else load_recording(p) for p in paths]
 
 
 def run(args: argparse.Namespace) -> int:
     from spotting.errors import SpottingError
-    from spotting.spotter_config import SpotterConfig
-    from spotting.training import train_spotter
+    from spotting.config import SpotterConfig
+    from spotting.training.pipeline import train_spotter
 
     out = args.out if args.out.suffix == ".npz" else args.out.with_name(args.out.name + ".npz")
     if not out.parent.exists():

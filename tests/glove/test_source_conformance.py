@@ -14,10 +14,10 @@ import math
 import numpy as np
 import pytest
 
-from glove.cyberglove import CyberGloveII
-from glove.cyberglove_emulator import CyberGloveEmulator, default_raw
+from glove.cyberglove.driver import CyberGloveII
+from glove.cyberglove.emulator import CyberGloveEmulator, default_raw
 from glove.layout import N_SENSORS
-from glove.replay import ReplaySource
+from glove.io.replay import ReplaySource
 from glove.sample import GloveSample
 from glove.source import GloveSource, SourceClosedError
 
@@ -26,7 +26,7 @@ _CLEANUPS: list = []
 
 
 def _replay(tmp_path) -> GloveSource:
-    from _glove_fixtures import simple_recording
+    from tests.support.glove_fixtures import simple_recording
 
     path = tmp_path / "conformance.npz"
     if not path.exists():
@@ -35,8 +35,8 @@ def _replay(tmp_path) -> GloveSource:
 
 
 def _simulated(tmp_path) -> GloveSource:
-    from glove.scripts import scripted
-    from glove.simulated import SimulatedGlove, make_users
+    from glove.sim.scripts import scripted
+    from glove.sim.simulated import SimulatedGlove, make_users
 
     user = make_users(1, np.random.default_rng(2))[0]
     script = scripted([("G1", False, 0.5), (None, True, 0.4), ("G7", False, 0.5)], name="conformance")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import time
 
-import _synth
+from tests.support import synth as _synth
 import numpy as np
 import pytest
 
@@ -13,8 +13,8 @@ from spotting.errors import ModelFileError, SpottingError
 from spotting.features import Scaler
 from spotting.mlp import MLP
 from spotting.spotter import Spotter
-from spotting.spotter_config import SpotterConfig
-from spotting.training import train_spotter
+from spotting.config import SpotterConfig
+from spotting.training.pipeline import train_spotter
 
 G = [f"G{i}" for i in range(1, 6)]
 

@@ -6,18 +6,18 @@ import numpy as np
 import pytest
 
 from glove.layout import N_SENSORS, SAMPLE_PERIOD_S
-from glove.replay import ReplaySource
+from glove.io.replay import ReplaySource
 from glove.sample import GloveSample
-from glove.scripts import scripted, training_demonstrations
-from glove.simulated import population, simulate_session
+from glove.sim.scripts import scripted, training_demonstrations
+from glove.sim.simulated import population, simulate_session
 from glove.source import GloveSource
 from spotting.spot import Spot
-from spotting.spotter_config import SpotterConfig
-from spotting.training import train_spotter
-from teleop.cell import Cell
-from teleop.commands import Command, CommandMap
+from spotting.config import SpotterConfig
+from spotting.training.pipeline import train_spotter
+from teleop.sim.cell import Cell
+from teleop.commands.command import Command, CommandMap
 from teleop.errors import CommandError
-from teleop.jogging import JogConfig, JogController
+from teleop.control.jogging import JogConfig, JogController
 from teleop.session import Session, SessionConfig, SessionError
 
 # -- fakes for the clock tests ---------------------------------------------------------------------

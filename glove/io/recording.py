@@ -1,0 +1,398 @@
+"""The one on-disk format for glove streams (``.npz``, version 1) and its in-memory form, ``Recording``.
+
+A file is a NumPy ``.npz`` archive, read with ``allow_pickle=False``, holding:
+
+=============  ===========  ======================================================================
+array          dtype/shape  meaning
+=============  ===========  ======================================================================
+``header``     uint8 (B,)   UTF-8 JSON: ``format``, ``version``, ``source``, ``period_s``,
+                            ``class_names``, ``calibration``, ``dropped_bytes``, ``dropped_records``,
+                            ``meta``
+``t``          f8 (N,)      sample time [s] from the sample clock, non-decreasing
+``angles``     f8 (N, 22)   joint angles [deg], :mod:`glove.layout` order
+``button``     bool (N,)    glove button
+``label``      i2 (N,)      ground-truth class index into ``class_names``; -1 = no class / unknown
+``phase``      u1 (N,)      ground-truth :class:`Phase`
+``user``       i4 (N,)      user id of each sample
+``raw``        u1 (N, 22)   optional: the raw sensor bytes the angles came from
+=============  ===========  ======================================================================
+
+Writes are atomic (temporary file in the same folder, then rename).
+"""
+
+from __future__ import annotations
+
+import enum
+import json
+import os
+import zipfile
+from collections.abc import Iterable, Iterator, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from glove.atomic import atomic_write
+from glove.calibration import Calibration
+from glove.errors import CalibrationError, RecordingError
+from glove.layout import N_SENSORS, SAMPLE_PERIOD_S
+from glove.sample import GloveSample
+
+FORMAT_NAME = "glove-teleop-recording"
+FORMAT_VERSION = 1
+NO_LABEL = -1
+
+
+class Phase(enum.IntEnum):
+    """Ground-truth phase of a sample."""
+
+    UNKNOWN = 0
+    HOLD = 1
+    TRANSITION = 2
+    REST = 3
+
+
+def _readonly(a: np.ndarray) -> np.ndarray:
+    a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True, eq=False)
+class Recording:
+    """A glove stream with optional per-sample ground truth. Arrays are read-only copies.
+
+    Attributes:
+        t: (N,) sample times [s].
+        angles: (N, 22) joint angles [deg].
+        button: (N,) button state.
+        label: (N,) class index into ``class_names`` or ``NO_LABEL``.
+        phase: (N,) :class:`Phase` values.
+        user: (N,) user id per sample.
+        class_names: names of the classes that ``label`` indexes.
+        calibration: the raw → degree map applied at the source.
+        source: where the stream came from (``"serial:/dev/ttyUSB0"``, ``"sim"``, ``"uc2017"``, …).
+        period_s: nominal sample period [s].
+        raw: optional (N, 22) uint8 raw bytes.
+        dropped_bytes: bytes discarded while resynchronising (serial sources).
+        dropped_records: records discarded as torn or invalid (serial sources).
+        meta: free-form JSON-serialisable extras (seed, script, simulator settings, …).
+    """
+
+    t: np.ndarray
+    angles: np.ndarray
+    button: np.ndarray
+    label: np.ndarray | None = None
+    phase: np.ndarray | None = None
+    user: np.ndarray | None = None
+    class_names: tuple[str, ...] = ()
+    calibration: Calibration = field(default_factory=Calibration.default)
+    source: str = "unknown"
+    period_s: float = SAMPLE_PERIOD_S
+    raw: np.ndarray | None = None
+    dropped_bytes: int = 0
+    dropped_records: int = 0
+    meta: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        where = f"recording from {self.source!r}"
+        t = np.array(self.t, dtype=np.float64).reshape(-1)
+        n = t.shape[0]
+        angles = np.array(self.angles, dtype=np.float64)
+        if angles.shape != (n, N_SENSORS):
+            raise RecordingError(f"{where}: angles must have shape ({n}, {N_SENSORS}), got {angles.shape}")
+        button = np.array(self.button).reshape(-1)
+        if button.shape != (n,):
+            raise RecordingError(f"{where}: button must have {n} entries, got {button.shape[0]}")
+        label = np.full(n, NO_LABEL, np.int16) if self.label is None else np.array(self.label, np.int16)
+        phase = np.zeros(n, np.uint8) if self.phase is None else np.array(self.phase, np.uint8)
+        user = np.zeros(n, np.int32) if self.user is None else np.array(self.user, np.int32)
+        for name, arr in (("label", label), ("phase", phase), ("user", user)):
+            if arr.shape != (n,):
+                raise RecordingError(f"{where}: {name} must have shape ({n},), got {arr.shape}")
+        raw = None
+        if self.raw is not None:
+            raw = np.array(self.raw)
+            if raw.shape != (n, N_SENSORS) or raw.dtype != np.uint8:
+                raise RecordingError(
+                    f"{where}: raw must be uint8 of shape ({n}, {N_SENSORS}), got {raw.dtype} {raw.shape}"
+                )
+        object.__setattr__(self, "class_names", tuple(str(c) for c in self.class_names))
+        _check(where, t, angles, button, label, phase, self.class_names, float(self.period_s))
+        object.__setattr__(self, "t", _readonly(t))
+        object.__setattr__(self, "angles", _readonly(angles))
+        object.__setattr__(self, "button", _readonly(button.astype(bool)))
+        object.__setattr__(self, "label", _readonly(label))
+        object.__setattr__(self, "phase", _readonly(phase))
+        object.__setattr__(self, "user", _readonly(user))
+        object.__setattr__(self, "raw", None if raw is None else _readonly(raw))
+        object.__setattr__(self, "period_s", float(self.period_s))
+        object.__setattr__(self, "dropped_bytes", int(self.dropped_bytes))
+        object.__setattr__(self, "dropped_records", int(self.dropped_records))
+        try:
+            json.dumps(self.meta)
+        except (TypeError, ValueError) as exc:
+            raise RecordingError(f"{where}: meta must be JSON-serialisable ({exc})") from None
+
+    # ----------------------------------------------------------------------------------------------
+    def __len__(self) -> int:
+        return int(self.t.shape[0])
+
+    @property
+    def duration_s(self) -> float:
+        return float(self.t[-1] - self.t[0]) if len(self) else 0.0
+
+    @property
+    def has_truth(self) -> bool:
+        """Whether the recording carries ground truth (any label or any known phase)."""
+        return bool(np.any(self.label != NO_LABEL) or np.any(self.phase != Phase.UNKNOWN))
+
+    def label_of(self, i: int) -> str | None:
+        """Class name of sample ``i``, or ``None``."""
+        k = int(self.label[i])
+        return None if k == NO_LABEL else self.class_names[k]
+
+    def samples(self) -> Iterator[GloveSample]:
+        """The stream as :class:`GloveSample` objects."""
+        for i in range(len(self)):
+            yield GloveSample(float(self.t[i]), self.angles[i], bool(self.button[i]))
+
+    def select(self, mask_or_index: np.ndarray | slice) -> Recording:
+        """A recording of a subset of the samples (boolean mask, index array or slice)."""
+        idx = mask_or_index
+        return Recording(
+            t=self.t[idx], angles=self.angles[idx], button=self.button[idx], label=self.label[idx],
+            phase=self.phase[idx], user=self.user[idx], class_names=self.class_names,
+            calibration=self.calibration, source=self.source, period_s=self.period_s,
+            raw=None if self.raw is None else self.raw[idx], dropped_bytes=self.dropped_bytes,
+            dropped_records=self.dropped_records, meta=dict(self.meta),
+        )
+
+    @classmethod
+    def from_samples(
+        cls,
+        samples: Iterable[GloveSample],
+        *,
+        labels: Sequence[str | None] | None = None,
+        phases: Sequence[int] | None = None,
+        user: int | Sequence[int] = 0,
+        class_names: Sequence[str] | None = None,
+        **header: object,
+    ) -> Recording:
+        """Build a recording from samples; ``labels`` are class names (or ``None``) per sample."""
+        samples = list(samples)
+        n = len(samples)
+        t = np.array([s.t for s in samples], dtype=np.float64)
+        angles = np.array([s.angles for s in samples], dtype=np.float64).reshape(n, N_SENSORS)
+        button = np.array([s.button for s in samples], dtype=bool)
+        names = list(class_names or [])
+        label = None
+        if labels is not None:
+            if len(labels) != n:
+                raise RecordingError(f"labels: expected {n} entries, got {len(labels)}")
+            for name in labels:
+                if name is not None and name not in names:
+                    names.append(name)
+            label = np.array([NO_LABEL if x is None else names.index(x) for x in labels], np.int16)
+        users = np.full(n, user, np.int32) if np.isscalar(user) else np.asarray(user, np.int32)
+        return cls(t=t, angles=angles, button=button, label=label, phase=phases, user=users,
+                   class_names=tuple(names), **header)  # type: ignore[arg-type]
+
+    @staticmethod
+    def concatenate(recordings: Sequence[Recording], source: str | None = None) -> Recording:
+        """Join recordings end to end; time restarts one period after the previous end; classes merged."""
+        if not recordings:
+            raise RecordingError("concatenate: expected at least one recording")
+        names: list[str] = []
+        for r in recordings:
+            names += [c for c in r.class_names if c not in names]
+        parts: dict[str, list[np.ndarray]] = {k: [] for k in ("t", "angles", "button", "label", "phase", "user")}
+        offset = 0.0
+        for r in recordings:
+            remap = np.array([names.index(c) for c in r.class_names] + [NO_LABEL], np.int16)
+            t = r.t - (r.t[0] if len(r) else 0.0) + offset
+            parts["t"].append(t)
+            parts["angles"].append(r.angles)
+            parts["button"].append(r.button)
+            parts["label"].append(remap[r.label])  # NO_LABEL (-1) indexes the trailing sentinel
+            parts["phase"].append(r.phase)
+            parts["user"].append(r.user)
+            if len(r):
+                offset = float(t[-1]) + r.period_s
+        first = recordings[0]
+        raws = [r.raw for r in recordings]
+        return Recording(
+            **{k: np.concatenate(v) for k, v in parts.items()}, class_names=tuple(names),
+            calibration=first.calibration, source=source or first.source, period_s=first.period_s,
+            raw=np.concatenate(raws) if all(x is not None for x in raws) else None,
+            dropped_bytes=sum(r.dropped_bytes for r in recordings),
+            dropped_records=sum(r.dropped_records for r in recordings), meta=dict(first.meta),
+        )
+
+    # ----------------------------------------------------------------------------------------------
+    def header(self) -> dict:
+        return {
+            "format": FORMAT_NAME,
+            "version": FORMAT_VERSION,
+            "source": self.source,
+            "period_s": self.period_s,
+            "class_names": list(self.class_names),
+            "calibration": self.calibration.to_dict(),
+            "dropped_bytes": self.dropped_bytes,
+            "dropped_records": self.dropped_records,
+            "meta": self.meta,
+        }
+
+    def save(self, path: str | os.PathLike) -> Path:
+        """Write the recording atomically to ``path`` (``.npz`` is appended when missing)."""
+        path = Path(path)
+        if path.suffix != ".npz":
+            path = path.with_name(path.name + ".npz")
+        arrays = {
+            "header": np.frombuffer(json.dumps(self.header()).encode("utf-8"), dtype=np.uint8),
+            "t": self.t, "angles": self.angles, "button": self.button, "label": self.label,
+            "phase": self.phase, "user": self.user,
+        }
+        if self.raw is not None:
+            arrays["raw"] = self.raw
+        if not path.parent.is_dir():
+            raise RecordingError(f"{path}: folder {path.parent} does not exist")
+        with atomic_write(path) as f:
+            np.savez_compressed(f, **arrays)
+        return path
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> Recording:
+        """Read and validate a recording file; every problem is a :class:`RecordingError` naming the file."""
+        return load_recording(path)
+
+
+def _check(where, t, angles, button, label, phase, class_names, period_s) -> None:
+    if not np.isfinite(period_s) or period_s <= 0:
+        raise RecordingError(f"{where}: period_s must be a positive number of seconds, got {period_s!r}")
+    if not np.all(np.isfinite(t)):
+        i = int(np.flatnonzero(~np.isfinite(t))[0])
+        raise RecordingError(f"{where}: t[{i}] is not finite ({float(t[i])!r})")
+    if t.size > 1 and np.any(np.diff(t) < 0):
+        i = int(np.flatnonzero(np.diff(t) < 0)[0]) + 1
+        raise RecordingError(f"{where}: t must not decrease, but t[{i}]={t[i]} < t[{i - 1}]={t[i - 1]}")
+    bad = ~np.isfinite(angles)
+    if np.any(bad):
+        i, j = (int(v) for v in np.argwhere(bad)[0])
+        raise RecordingError(f"{where}: angles[{i}, {j}] is not finite (sample {i}, channel {j})")
+    if button.dtype != bool and not np.all(np.isin(button, (0, 1))):
+        raise RecordingError(f"{where}: button must be boolean (0/1)")
+    if label.size and (label.min() < NO_LABEL or label.max() >= len(class_names)):
+        i = int(np.flatnonzero((label < NO_LABEL) | (label >= len(class_names)))[0])
+        raise RecordingError(
+            f"{where}: label[{i}]={label[i]} is not -1 or an index into the {len(class_names)} class names"
+        )
+    valid = {int(p) for p in Phase}
+    if phase.size and not set(np.unique(phase).tolist()) <= valid:
+        i = int(np.flatnonzero(~np.isin(phase, list(valid)))[0])
+        raise RecordingError(f"{where}: phase[{i}]={phase[i]} is not one of {sorted(valid)}")
+
+
+def _check_header_fields(where: str, header: dict) -> None:
+    """Types of the optional header fields (a wrong type would otherwise be silently coerced)."""
+    names = header.get("class_names", [])
+    if not isinstance(names, list) or not all(isinstance(c, str) for c in names):
+        raise RecordingError(f"{where}: header class_names must be a list of strings, got {names!r:.80}")
+    if not isinstance(header.get("source", ""), str):
+        raise RecordingError(f"{where}: header source must be a string, got {header.get('source')!r:.80}")
+    period = header.get("period_s", SAMPLE_PERIOD_S)
+    if isinstance(period, bool) or not isinstance(period, (int, float)):
+        raise RecordingError(f"{where}: header period_s must be a number of seconds, got {period!r:.80}")
+    for k in ("dropped_bytes", "dropped_records"):
+        v = header.get(k, 0)
+        if isinstance(v, bool) or not isinstance(v, int) or v < 0:
+            raise RecordingError(f"{where}: header {k} must be a non-negative integer, got {v!r:.80}")
+    if not isinstance(header.get("meta", {}), dict):
+        raise RecordingError(f"{where}: header meta must be a JSON object, got {header.get('meta')!r:.80}")
+
+
+_REQUIRED = ("header", "t", "angles", "button", "label", "phase", "user")
+
+
+def load_recording(path: str | os.PathLike) -> Recording:
+    """Read and validate a recording file (see the module docstring for the format)."""
+    path = Path(path)
+    where = str(path)
+    if not path.exists():
+        raise RecordingError(f"{where}: no such recording file")
+    if path.is_dir():
+        if path.name.endswith(".partial"):
+            raise RecordingError(
+                f"{where}: is the side folder of an interrupted recording; recover it with "
+                f"`glove-teleop info {where} --recover OUT.npz` (glove.io.recording_writer.recover_recording)"
+            )
+        raise RecordingError(f"{where}: is a folder, expected a recording file (.npz)")
+    try:
+        with open(path, "rb") as f:
+            magic = f.read(6)
+    except OSError as exc:
+        raise RecordingError(f"{where}: cannot be read ({exc})") from None
+    if not magic.startswith(b"PK"):
+        what = (
+            "an empty file" if not magic
+            else "a pickle, which is refused" if magic[:1] == b"\x80"
+            else "a single .npy array" if magic == b"\x93NUMPY"
+            else "not a zip archive"
+        )
+        raise RecordingError(f"{where}: not a readable .npz recording ({what})")
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            missing = [k for k in _REQUIRED if k not in z.files]
+            if missing:
+                raise RecordingError(f"{where}: missing array(s) {', '.join(missing)}; not a {FORMAT_NAME} file?")
+            arrays = {k: z[k] for k in z.files}
+    except RecordingError:
+        raise
+    except ValueError as exc:
+        if "pickle" in str(exc).lower():
+            raise RecordingError(f"{where}: holds a pickled (object) payload, which is refused") from None
+        raise RecordingError(f"{where}: not a readable .npz recording ({exc})") from None
+    except (OSError, zipfile.BadZipFile, EOFError) as exc:
+        raise RecordingError(f"{where}: not a readable .npz recording ({exc})") from None
+    try:
+        header = json.loads(arrays["header"].astype(np.uint8).tobytes().decode("utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError, ValueError) as exc:
+        raise RecordingError(f"{where}: header is not UTF-8 JSON ({exc})") from None
+    if not isinstance(header, dict) or header.get("format") != FORMAT_NAME:
+        got = header.get("format") if isinstance(header, dict) else header
+        raise RecordingError(f"{where}: header format is {got!r}, expected {FORMAT_NAME!r}")
+    if header.get("version") != FORMAT_VERSION:
+        raise RecordingError(
+            f"{where}: unknown recording version {header.get('version')!r}; this build reads version {FORMAT_VERSION}"
+        )
+    for k, kind in (("t", "f"), ("angles", "f"), ("label", "i"), ("phase", "u"), ("user", "i")):
+        if arrays[k].dtype.kind not in (kind, "i", "u") or (kind == "f" and arrays[k].dtype.kind != "f"):
+            raise RecordingError(f"{where}: array {k!r} has dtype {arrays[k].dtype}, expected a {kind}-kind array")
+    if arrays["t"].ndim != 1:
+        raise RecordingError(f"{where}: array 't' must be 1-D, got shape {arrays['t'].shape}")
+    n = arrays["t"].shape[0]
+    if arrays["angles"].shape != (n, N_SENSORS):
+        raise RecordingError(
+            f"{where}: array 'angles' must have shape ({n}, {N_SENSORS}), got {arrays['angles'].shape}"
+        )
+    for k in ("button", "label", "phase", "user"):
+        if arrays[k].shape != (n,):
+            raise RecordingError(f"{where}: array {k!r} must have shape ({n},), got {arrays[k].shape}")
+    _check_header_fields(where, header)
+    try:
+        calibration = Calibration.from_dict(header.get("calibration"), where=f"{where}: header calibration")
+    except CalibrationError as exc:
+        raise RecordingError(str(exc)) from None
+    try:
+        return Recording(
+            t=arrays["t"], angles=arrays["angles"], button=arrays["button"], label=arrays["label"],
+            phase=arrays["phase"], user=arrays["user"], class_names=tuple(header.get("class_names", ())),
+            calibration=calibration, source=str(header.get("source", "unknown")),
+            period_s=float(header.get("period_s", SAMPLE_PERIOD_S)), raw=arrays.get("raw"),
+            dropped_bytes=int(header.get("dropped_bytes", 0)),
+            dropped_records=int(header.get("dropped_records", 0)), meta=dict(header.get("meta", {})),
+        )
+    except RecordingError as exc:
+        msg = str(exc).replace(f"recording from {str(header.get('source', 'unknown'))!r}", where, 1)
+        raise RecordingError(msg) from None
+    except (TypeError, ValueError) as exc:
+        raise RecordingError(f"{where}: malformed header field ({exc})") from None

@@ -1,0 +1,308 @@
+"""``RecordingWriter``: write a long recording in chunks, so an interrupted run keeps what it had.
+
+While recording to ``rec.npz`` the writer keeps a side folder ``rec.npz.partial/`` holding
+``header.json`` (the recording's header) and one ``chunk-NNNNNN.npz`` per ``chunk_samples`` samples,
+each written atomically (temp file + rename). :meth:`RecordingWriter.close` joins the chunks into the
+final ``rec.npz`` (atomically, :meth:`Recording.save`) and removes the folder.
+
+If the process dies before ``close`` (power cut, ``kill -9``), the folder stays. Recover it with
+:func:`recover_recording` (``recover_recording("rec.npz.partial", save_to="rec.npz")``) or from the
+command line with ``glove-teleop info rec.npz.partial --recover rec.npz``; only the samples not yet
+flushed (fewer than ``chunk_samples``) are lost.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import logging
+import os
+import shutil
+from pathlib import Path
+
+import numpy as np
+
+from glove.atomic import atomic_write
+from glove.calibration import Calibration
+from glove.errors import CalibrationError, RecordingError
+from glove.layout import N_SENSORS, SAMPLE_PERIOD_S
+from glove.io.recording import FORMAT_NAME, FORMAT_VERSION, NO_LABEL, Phase, Recording
+from glove.sample import GloveSample
+
+logger = logging.getLogger(__name__)
+
+PARTIAL_SUFFIX = ".partial"
+HEADER_FILE = "header.json"
+
+
+def partial_dir(path: str | os.PathLike) -> Path:
+    """The side folder used while writing ``path``."""
+    path = _npz(Path(path))
+    return path.with_name(path.name + PARTIAL_SUFFIX)
+
+
+def _npz(path: Path) -> Path:
+    return path if path.suffix == ".npz" else path.with_name(path.name + ".npz")
+
+
+def _atomic_bytes(path: Path, write) -> None:
+    with atomic_write(path) as f:
+        write(f)
+
+
+class RecordingWriter:
+    """Appends samples and flushes them to disk every ``chunk_samples``.
+
+    Args:
+        path: the final recording file (``.npz`` appended when missing).
+        calibration: the raw → degree map the samples were converted with.
+        source: where the stream comes from (``"serial:/dev/ttyUSB0"``).
+        period_s: nominal sample period [s].
+        class_names: known class names (labels given to :meth:`append` extend them).
+        user: default user id of the samples.
+        meta: JSON-serialisable extras for the header.
+        chunk_samples: samples per chunk file (the most an interruption can lose).
+        overwrite: replace an existing final file (otherwise refused).
+
+    Use as a context manager: leaving the block (normally or by an exception, Ctrl-C included) closes
+    the writer, so the final file holds every sample appended.
+    """
+
+    def __init__(
+        self,
+        path: str | os.PathLike,
+        *,
+        calibration: Calibration | None = None,
+        source: str = "unknown",
+        period_s: float = SAMPLE_PERIOD_S,
+        class_names: tuple[str, ...] | list[str] = (),
+        user: int = 0,
+        meta: dict | None = None,
+        chunk_samples: int = 1000,
+        overwrite: bool = False,
+    ) -> None:
+        self.path = _npz(Path(path))
+        self.partial = partial_dir(self.path)
+        if int(chunk_samples) != chunk_samples or chunk_samples < 1:
+            raise RecordingError(f"chunk_samples must be a positive integer, got {chunk_samples!r}")
+        if not self.path.parent.is_dir():
+            raise RecordingError(f"{self.path}: folder {self.path.parent} does not exist")
+        if self.partial.exists():
+            raise RecordingError(
+                f"{self.partial} exists: an interrupted recording is there; recover it with "
+                f"`glove-teleop info {self.partial} --recover OUT.npz` or remove the folder"
+            )
+        if self.path.exists() and not overwrite:
+            raise RecordingError(f"{self.path} exists; choose another name or allow overwriting")
+        self.chunk_samples = int(chunk_samples)
+        self.user = int(user)
+        self.class_names = [str(c) for c in class_names]
+        self.dropped_bytes = 0
+        self.dropped_records = 0
+        self._header = {
+            "format": FORMAT_NAME,
+            "version": FORMAT_VERSION,
+            "source": str(source),
+            "period_s": float(period_s),
+            "calibration": (calibration or Calibration.default()).to_dict(),
+            "meta": dict(meta or {}),
+        }
+        try:
+            json.dumps(self._header)
+        except (TypeError, ValueError) as exc:
+            raise RecordingError(f"{self.path}: meta must be JSON-serialisable ({exc})") from None
+        self._flushed = 0  # samples already in chunk files
+        self._chunks = 0
+        self._with_raw: bool | None = None
+        self._last_t: float | None = None
+        # One tuple per sample, appended in one step, so a Ctrl-C inside append() cannot leave the
+        # columns of a half-added sample out of step.
+        self._rows: list[tuple] = []
+        self._closed = False
+        self.partial.mkdir()
+        _atomic_bytes(self.partial / HEADER_FILE, lambda f: f.write(json.dumps(self._header, indent=1).encode()))
+
+    def __len__(self) -> int:
+        return self._flushed + len(self._rows)
+
+    @property
+    def closed(self) -> bool:
+        return self._closed
+
+    def append(
+        self,
+        sample: GloveSample,
+        *,
+        raw: np.ndarray | None = None,
+        label: str | None = None,
+        phase: Phase | int = Phase.UNKNOWN,
+        user: int | None = None,
+    ) -> None:
+        """Add one sample (with its raw bytes when known, and optional ground truth)."""
+        if self._closed:
+            raise RecordingError(f"{self.path}: writer is closed")
+        if not isinstance(sample, GloveSample):
+            raise RecordingError(f"append expects a GloveSample, got {type(sample).__name__}")
+        with_raw = raw is not None
+        if self._with_raw is not None and with_raw != self._with_raw:
+            raise RecordingError(
+                f"{self.path}: sample {len(self)} {'has' if with_raw else 'lacks'} raw bytes but the first sample "
+                f"{'did not' if with_raw else 'did'}; give raw for every sample or for none"
+            )
+        if with_raw:
+            raw = np.asarray(raw)
+            if raw.shape != (N_SENSORS,) or raw.dtype != np.uint8:
+                raise RecordingError(
+                    f"{self.path}: sample {len(self)}: raw must be uint8 ({N_SENSORS},), got {raw.dtype} {raw.shape}"
+                )
+        if self._last_t is not None and sample.t < self._last_t:
+            raise RecordingError(f"{self.path}: sample {len(self)}: t={sample.t} is before the previous {self._last_t}")
+        try:
+            phase = int(Phase(int(phase)))
+        except ValueError:
+            raise RecordingError(
+                f"{self.path}: sample {len(self)}: phase {phase!r} is not one of {[p.name for p in Phase]}"
+            ) from None
+        user = self.user if user is None else int(user)
+        # every check passed: now change state
+        self._with_raw = with_raw
+        if label is None:
+            k = NO_LABEL
+        else:
+            label = str(label)
+            if label not in self.class_names:
+                self.class_names.append(label)
+            k = self.class_names.index(label)
+        self._rows.append((sample.t, sample.angles, sample.button, k, phase, user, raw.copy() if with_raw else None))
+        self._last_t = sample.t
+        if len(self._rows) >= self.chunk_samples:
+            self.flush()
+
+    def set_dropped(self, dropped_bytes: int, dropped_records: int) -> None:
+        """Record the source's cumulative drop counters (saved with the next chunk and the final file)."""
+        self.dropped_bytes = int(dropped_bytes)
+        self.dropped_records = int(dropped_records)
+
+    def flush(self) -> None:
+        """Write the buffered samples as the next chunk file (nothing when the buffer is empty)."""
+        rows = self._rows
+        if not rows:
+            return
+        n = len(rows)
+        t, angles, button, label, phase, user, raw = zip(*rows, strict=True)
+        arrays = {
+            "t": np.array(t, np.float64),
+            "angles": np.array(angles, np.float64).reshape(n, N_SENSORS),
+            "button": np.array(button, bool),
+            "label": np.array(label, np.int16),
+            "phase": np.array(phase, np.uint8),
+            "user": np.array(user, np.int32),
+            "state": np.frombuffer(json.dumps({
+                "class_names": self.class_names, "dropped_bytes": self.dropped_bytes,
+                "dropped_records": self.dropped_records,
+            }).encode(), np.uint8),
+        }
+        if self._with_raw:
+            arrays["raw"] = np.array(raw, np.uint8).reshape(n, N_SENSORS)
+        path = self.partial / f"chunk-{self._chunks:06d}.npz"
+        _atomic_bytes(path, lambda f: np.savez(f, **arrays))
+        self._chunks += 1
+        self._flushed += n
+        self._rows = []
+        logger.debug("%s: chunk %d written (%d samples in all)", self.path, self._chunks, len(self))
+
+    def discard(self) -> None:
+        """Abandon the recording: remove the side folder, write nothing. The final file is untouched."""
+        if not self._closed:
+            shutil.rmtree(self.partial, ignore_errors=True)
+            self._rows = []
+            self._closed = True
+
+    def close(self) -> Path:
+        """Flush, write the final recording atomically and remove the side folder. Idempotent."""
+        if self._closed:
+            return self.path
+        self.flush()
+        rec = dataclasses.replace(
+            recover_recording(self.partial), class_names=tuple(self.class_names),
+            dropped_bytes=self.dropped_bytes, dropped_records=self.dropped_records,
+        )
+        rec.save(self.path)
+        shutil.rmtree(self.partial)
+        self._closed = True
+        logger.info("%s: %d samples written", self.path, len(rec))
+        return self.path
+
+    def __enter__(self) -> RecordingWriter:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def recover_recording(path: str | os.PathLike, save_to: str | os.PathLike | None = None) -> Recording:
+    """Rebuild a recording from a writer's side folder (``rec.npz.partial`` or ``rec.npz``).
+
+    Every complete chunk is kept; reading stops at the first unreadable chunk (a warning is logged).
+
+    Args:
+        path: the ``.partial`` folder, or the final path whose ``.partial`` folder to read.
+        save_to: also write the recovered recording there (atomically).
+    """
+    path = Path(path)
+    folder = path if path.is_dir() else partial_dir(path)
+    where = str(folder)
+    if not folder.is_dir():
+        raise RecordingError(f"{where}: no such partial-recording folder")
+    try:
+        header = json.loads((folder / HEADER_FILE).read_text())
+    except FileNotFoundError:
+        raise RecordingError(f"{where}: no {HEADER_FILE}; not a partial recording folder") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise RecordingError(f"{where}/{HEADER_FILE}: not readable JSON ({exc})") from None
+    if not isinstance(header, dict) or header.get("format") != FORMAT_NAME or header.get("version") != FORMAT_VERSION:
+        raise RecordingError(f"{where}/{HEADER_FILE}: not a {FORMAT_NAME} version {FORMAT_VERSION} header")
+    parts: dict[str, list[np.ndarray]] = {k: [] for k in ("t", "angles", "button", "label", "phase", "user", "raw")}
+    state = {"class_names": [], "dropped_bytes": 0, "dropped_records": 0}
+    chunks = sorted(folder.glob("chunk-*.npz"))
+    bad = None
+    for c in chunks:
+        try:
+            with np.load(c, allow_pickle=False) as z:
+                arrays = {k: z[k] for k in z.files}
+            st = json.loads(arrays.pop("state").tobytes().decode())
+            n = arrays["t"].shape[0]
+            if arrays["angles"].shape != (n, N_SENSORS):
+                raise ValueError(f"angles shape {arrays['angles'].shape}")
+        except Exception as exc:  # noqa: BLE001 - any damage ends recovery at this chunk
+            bad = f"{c.name}: {exc}"
+            logger.warning("%s: stopping at unreadable chunk %s", where, bad)
+            break
+        for k in parts:
+            if k in arrays:
+                parts[k].append(arrays[k])
+        state = st
+    n_chunks = len(parts["t"])
+    raws = parts["raw"]
+    try:
+        calibration = Calibration.from_dict(header.get("calibration"), where=f"{where}/{HEADER_FILE} calibration")
+    except CalibrationError as exc:
+        raise RecordingError(str(exc)) from None
+    meta = dict(header.get("meta", {}))
+    if bad is not None:
+        meta["recovery"] = {"chunks_read": n_chunks, "chunks_found": len(chunks), "stopped_at": bad}
+
+    def cat(k: str, dtype, shape=(0,)) -> np.ndarray:
+        return np.concatenate(parts[k]) if parts[k] else np.zeros(shape, dtype)
+
+    rec = Recording(
+        t=cat("t", np.float64), angles=cat("angles", np.float64, (0, N_SENSORS)), button=cat("button", bool),
+        label=cat("label", np.int16), phase=cat("phase", np.uint8), user=cat("user", np.int32),
+        class_names=tuple(state["class_names"]), calibration=calibration, source=str(header.get("source", "unknown")),
+        period_s=float(header.get("period_s", SAMPLE_PERIOD_S)),
+        raw=np.concatenate(raws) if raws and len(raws) == n_chunks else None,
+        dropped_bytes=int(state["dropped_bytes"]), dropped_records=int(state["dropped_records"]), meta=meta,
+    )
+    if save_to is not None:
+        rec.save(save_to)
+    return rec

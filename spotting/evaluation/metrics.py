@@ -1,0 +1,633 @@
+"""Spotting metrics: events in a continuous stream against ground truth, and static-sample accuracy.
+
+Stream metrics (:func:`stream_metrics`) score per-sample decisions (a gesture name or ``None``)
+against a labelled :class:`~glove.io.recording.Recording`:
+
+- A *hold* is a maximal run of samples with ``phase == HOLD`` and the same scored label (and user).
+  Each hold is one *occurrence* of its gesture and gets exactly one outcome: **correct** if the held
+  gesture is the decision at any sample of the hold; otherwise **substitution** if another gesture
+  is reported during it; otherwise **deletion** (nothing reported).
+- A *report* (event) starts at a sample whose decision is a gesture and differs from the previous
+  sample's decision (the spotter's ``fresh`` flag).
+- An **insertion** is a report that starts outside every scored hold (transition, rest, unlabelled
+  or a non-scored class) and matches neither neighbour: neither the gesture of the previous hold nor
+  that of the next one. A report of the coming gesture a little early, or of the previous one a
+  little late, is not an insertion.
+- **RR** of a gesture = correct / occurrences, in percent (the paper's Table III); the mean RR is
+  the mean of the per-gesture RRs (Table III's last row).
+- **Latency** of a correct hold = time from the hold's first sample to the first sample of the hold
+  at which the held gesture is the decision [ms]; 0 when it was already reported as the hold began.
+- **Trial RR** (a stricter, paper-style reading): each hold is a trial that also owns the transition
+  that leads into it; the trial succeeds when the hold is correct *and* no insertion happened on the
+  way to it. It charges an error made while approaching a gesture to that gesture — the paper's
+  explanation of G6's weakness in Test 1 (the G5→G6 transition passes near G7).
+  ``approach_insertions`` counts them per hold.
+- **Spurious switches** = reports that start inside a hold other than the one expected report, i.e.
+  the first report of the held gesture when it was not already active at the hold's start. Flicker
+  (G→none→G), a wrong gesture reported inside a hold, and switching away and back all count.
+
+Static metrics (:func:`static_metrics`) score one prediction per snapshot: accuracy, a confusion
+matrix (with a "rejected" column for ``None`` predictions), and, for open-set data, the recognised
+rate of gesture samples and the false-accept rate of non-gesture samples.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import enum
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from glove.io.recording import NO_LABEL, Phase, Recording
+from spotting.errors import TrainingDataError
+
+_NONE = -1
+
+
+class Outcome(enum.Enum):
+    """How one held gesture was spotted."""
+
+    CORRECT = "correct"
+    SUBSTITUTION = "substitution"
+    DELETION = "deletion"
+
+
+@dataclass(frozen=True)
+class HoldOutcome:
+    """The outcome of one hold (one occurrence of a gesture).
+
+    Attributes:
+        gesture: the held gesture.
+        start: index of the hold's first sample.
+        stop: index one past the hold's last sample.
+        outcome: correct, substitution or deletion.
+        reported: the gesture reported instead (substitutions only), else ``None``.
+        latency_ms: hold start → first correct decision [ms] (correct holds only), else ``None``.
+        spurious_switches: reports starting inside the hold beyond the one expected.
+        user: user id of the hold's first sample.
+        approach_insertions: insertions in the stretch between the previous hold and this one.
+    """
+
+    gesture: str
+    start: int
+    stop: int
+    outcome: Outcome
+    reported: str | None = None
+    latency_ms: float | None = None
+    spurious_switches: int = 0
+    user: int = 0
+    approach_insertions: int = 0
+
+    @property
+    def trial_ok(self) -> bool:
+        """Correct, with no insertion on the way to it (the stricter, paper-style trial)."""
+        return self.outcome is Outcome.CORRECT and self.approach_insertions == 0
+
+
+@dataclass(frozen=True)
+class Insertion:
+    """A report outside every hold that matches neither neighbouring hold.
+
+    Attributes:
+        gesture: the reported gesture.
+        index: sample index where the report starts.
+        t: sample time [s] of that index.
+        previous: gesture of the previous hold (``None`` at the stream's start).
+        next: gesture of the next hold (``None`` at the stream's end).
+    """
+
+    gesture: str
+    index: int
+    t: float
+    previous: str | None
+    next: str | None
+
+
+@dataclass(frozen=True)
+class GestureScore:
+    """Counts of one gesture (one row of Table III).
+
+    Attributes:
+        occurrences: holds of the gesture.
+        correct: correctly spotted holds.
+        substitutions: holds where another gesture was reported instead.
+        deletions: holds where nothing was reported.
+        rr_pct: recognition rate, correct / occurrences [%] (NaN when it never occurs).
+        latency_ms: mean latency of the correct holds [ms] (NaN when none).
+        approach_insertions: insertions on the way to the gesture's holds.
+        trial_rr_pct: holds correct with no insertion on the way / occurrences [%].
+    """
+
+    occurrences: int
+    correct: int
+    substitutions: int
+    deletions: int
+    rr_pct: float
+    latency_ms: float
+    approach_insertions: int = 0
+    trial_rr_pct: float = float("nan")
+
+
+@dataclass(frozen=True, eq=False)
+class StreamMetrics:
+    """Event-level spotting metrics of one or several streams.
+
+    Attributes:
+        holds: the outcome of every scored hold, in stream order.
+        insertions: every insertion, in stream order.
+        gestures: the scored gesture names, in table order.
+        n_samples: samples scored.
+    """
+
+    holds: tuple[HoldOutcome, ...]
+    insertions: tuple[Insertion, ...]
+    gestures: tuple[str, ...]
+    n_samples: int = 0
+    _per_gesture: dict = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        per: dict[str, GestureScore] = {}
+        for g in self.gestures:
+            hs = [h for h in self.holds if h.gesture == g]
+            n = len(hs)
+            c = sum(h.outcome is Outcome.CORRECT for h in hs)
+            lat = [h.latency_ms for h in hs if h.latency_ms is not None]
+            per[g] = GestureScore(
+                occurrences=n,
+                correct=c,
+                substitutions=sum(h.outcome is Outcome.SUBSTITUTION for h in hs),
+                deletions=sum(h.outcome is Outcome.DELETION for h in hs),
+                rr_pct=100.0 * c / n if n else float("nan"),
+                latency_ms=float(np.mean(lat)) if lat else float("nan"),
+                approach_insertions=sum(h.approach_insertions for h in hs),
+                trial_rr_pct=100.0 * sum(h.trial_ok for h in hs) / n if n else float("nan"),
+            )
+        object.__setattr__(self, "_per_gesture", per)
+
+    # ---------------------------------------------------------------------------------------------
+    @property
+    def per_gesture(self) -> dict[str, GestureScore]:
+        """Score of each gesture, in table order."""
+        return dict(self._per_gesture)
+
+    @property
+    def occurrences(self) -> int:
+        return len(self.holds)
+
+    @property
+    def correct(self) -> int:
+        return sum(h.outcome is Outcome.CORRECT for h in self.holds)
+
+    @property
+    def substitutions(self) -> int:
+        return sum(h.outcome is Outcome.SUBSTITUTION for h in self.holds)
+
+    @property
+    def deletions(self) -> int:
+        return sum(h.outcome is Outcome.DELETION for h in self.holds)
+
+    @property
+    def n_insertions(self) -> int:
+        return len(self.insertions)
+
+    @property
+    def spurious_switches(self) -> int:
+        return sum(h.spurious_switches for h in self.holds)
+
+    @property
+    def mean_rr_pct(self) -> float:
+        """Mean of the per-gesture RRs over the gestures that occur [%] (Table III's mean)."""
+        rrs = [s.rr_pct for s in self._per_gesture.values() if s.occurrences]
+        return float(np.mean(rrs)) if rrs else float("nan")
+
+    @property
+    def mean_trial_rr_pct(self) -> float:
+        """Mean of the per-gesture trial RRs [%] (see the module docstring)."""
+        rrs = [s.trial_rr_pct for s in self._per_gesture.values() if s.occurrences]
+        return float(np.mean(rrs)) if rrs else float("nan")
+
+    @property
+    def overall_rr_pct(self) -> float:
+        """All correct holds / all holds [%] (the mean RR when all gestures occur equally often)."""
+        return 100.0 * self.correct / self.occurrences if self.occurrences else float("nan")
+
+    @property
+    def insertions_per_1000(self) -> float:
+        """Insertions per 1 000 held gestures."""
+        return 1000.0 * self.n_insertions / self.occurrences if self.occurrences else float("nan")
+
+    @property
+    def latencies_ms(self) -> np.ndarray:
+        """Latency of every correct hold [ms]."""
+        return np.array(
+            [h.latency_ms for h in self.holds if h.latency_ms is not None], dtype=np.float64
+        )
+
+    def latency_summary_ms(self) -> dict[str, float]:
+        """Mean, median, 95th percentile and maximum latency [ms] (NaN when nothing was correct)."""
+        lat = self.latencies_ms
+        if lat.size == 0:
+            return {
+                "mean": float("nan"),
+                "median": float("nan"),
+                "p95": float("nan"),
+                "max": float("nan"),
+            }
+        return {
+            "mean": float(lat.mean()),
+            "median": float(np.median(lat)),
+            "p95": float(np.percentile(lat, 95)),
+            "max": float(lat.max()),
+        }
+
+    def substitution_pairs(self) -> dict[tuple[str, str], int]:
+        """(held, reported instead) → count, for the substitutions."""
+        out: dict[tuple[str, str], int] = {}
+        for h in self.holds:
+            if h.outcome is Outcome.SUBSTITUTION:
+                key = (h.gesture, str(h.reported))
+                out[key] = out.get(key, 0) + 1
+        return out
+
+    def insertion_pairs(self) -> dict[str, dict[str, int]]:
+        """``"previous->next"`` transition → {inserted gesture: count}, most frequent first."""
+        out: dict[str, dict[str, int]] = {}
+        for ins in self.insertions:
+            key = f"{ins.previous}->{ins.next}"
+            out.setdefault(key, {})
+            out[key][ins.gesture] = out[key].get(ins.gesture, 0) + 1
+        order = sorted(out, key=lambda k: (-sum(out[k].values()), k))
+        return {k: dict(sorted(out[k].items(), key=lambda kv: (-kv[1], kv[0]))) for k in order}
+
+    def to_dict(self) -> dict:
+        """A JSON-ready summary (RR in percent, latency in ms)."""
+        return {
+            "mean_rr": self.mean_rr_pct,
+            "overall_rr": self.overall_rr_pct,
+            "mean_trial_rr": self.mean_trial_rr_pct,
+            "per_gesture_trial_rr": {g: s.trial_rr_pct for g, s in self._per_gesture.items()},
+            "per_gesture": {g: s.rr_pct for g, s in self._per_gesture.items()},
+            "occurrences": self.occurrences,
+            "correct": self.correct,
+            "substitutions": self.substitutions,
+            "insertions": self.n_insertions,
+            "deletions": self.deletions,
+            "insertions_per_1000": self.insertions_per_1000,
+            "spurious_switches": self.spurious_switches,
+            "latency_ms": self.latency_summary_ms(),
+            "per_gesture_counts": {
+                g: {
+                    "occurrences": s.occurrences,
+                    "correct": s.correct,
+                    "substitutions": s.substitutions,
+                    "deletions": s.deletions,
+                    "rr": s.rr_pct,
+                    "latency_ms": s.latency_ms,
+                    "approach_insertions": s.approach_insertions,
+                    "trial_rr": s.trial_rr_pct,
+                }
+                for g, s in self._per_gesture.items()
+            },
+            "substitution_pairs": {
+                f"{a}->{b}": n for (a, b), n in sorted(self.substitution_pairs().items())
+            },
+            "insertion_pairs": self.insertion_pairs(),
+            "n_samples": self.n_samples,
+        }
+
+    @staticmethod
+    def combine(parts: Sequence[StreamMetrics]) -> StreamMetrics:
+        """Pool the holds and insertions of several streams (e.g. one per user)."""
+        if not parts:
+            raise TrainingDataError("combine: expected at least one StreamMetrics")
+        gestures: list[str] = []
+        for p in parts:
+            gestures += [g for g in p.gestures if g not in gestures]
+        return StreamMetrics(
+            holds=tuple(h for p in parts for h in p.holds),
+            insertions=tuple(i for p in parts for i in p.insertions),
+            gestures=tuple(gestures),
+            n_samples=sum(p.n_samples for p in parts),
+        )
+
+
+def _decisions(spots_or_gestures: Sequence, n: int, where: str) -> list[str | None]:
+    seq = list(spots_or_gestures)
+    if len(seq) != n:
+        raise TrainingDataError(f"{where}: expected one decision per sample ({n}), got {len(seq)}")
+    out: list[str | None] = []
+    for i, s in enumerate(seq):
+        g = getattr(s, "gesture", s)
+        if g is not None and not isinstance(g, str):
+            raise TrainingDataError(
+                f"{where}: decision {i} is {type(g).__name__} {g!r}; "
+                "expected a gesture name, None or a Spot"
+            )
+        out.append(g)
+    return out
+
+
+def stream_metrics(
+    recording: Recording,
+    spots_or_gestures: Sequence,
+    *,
+    gestures: Iterable[str] | None = None,
+) -> StreamMetrics:
+    """Score per-sample decisions against a labelled continuous stream (see the module docstring).
+
+    Args:
+        recording: the stream with ground truth (``label`` and ``phase``). spots_or_gestures: one
+        decision per sample: :class:`~spotting.spot.Spot` objects (their ``gesture``)
+            or gesture names / ``None``.
+        gestures: the classes scored as gestures (default: every class held in the recording). Holds
+        of other
+            classes (e.g. marked non-gestures) count as outside any hold.
+
+    Returns:
+        The :class:`StreamMetrics`.
+
+    Raises:
+        TrainingDataError: if the recording has no ground truth, the number of decisions is not the
+        number
+            of samples, or a decision is neither a name nor ``None``.
+    """
+    where = f"stream_metrics on recording from {recording.source!r}"
+    n = len(recording)
+    decisions = _decisions(spots_or_gestures, n, where)
+    if not recording.has_truth:
+        raise TrainingDataError(f"{where}: the recording has no ground truth (labels/phases)")
+    held_codes = np.unique(
+        recording.label[(recording.phase == Phase.HOLD) & (recording.label != NO_LABEL)]
+    )
+    if gestures is None:
+        scored = tuple(recording.class_names[int(k)] for k in held_codes)
+    else:
+        scored = tuple(dict.fromkeys(str(g) for g in gestures))
+    if not scored:
+        raise TrainingDataError(
+            f"{where}: no held gesture to score (no sample with phase HOLD and a label)"
+        )
+
+    # One vocabulary for truth and decisions: the scored gestures first, then whatever else was
+    # reported.
+    vocab: dict[str, int] = {g: i for i, g in enumerate(scored)}
+    for g in decisions:
+        if g is not None and g not in vocab:
+            vocab[g] = len(vocab)
+    names = list(vocab)
+    dec = np.array([_NONE if g is None else vocab[g] for g in decisions], dtype=np.int64)
+    remap = np.array(
+        [vocab.get(c, _NONE) if c in scored else _NONE for c in recording.class_names] + [_NONE]
+    )
+    truth = remap[recording.label.astype(np.int64)] if n else np.zeros(0, np.int64)
+    truth = np.where(recording.phase == Phase.HOLD, truth, _NONE).astype(np.int64)
+
+    user = recording.user
+    t = recording.t
+    prev_dec = np.concatenate(([_NONE], dec[:-1])) if n else dec
+    starts_mask = (dec != _NONE) & (dec != prev_dec)
+    report_starts = np.flatnonzero(starts_mask)
+
+    # Hold runs: a change of truth code (or of user) begins a new run.
+    if n:
+        brk = np.ones(n, bool)
+        brk[1:] = (truth[1:] != truth[:-1]) | (user[1:] != user[:-1])
+        run_starts = np.flatnonzero(brk)
+        run_stops = np.append(run_starts[1:], n)
+        keep = truth[run_starts] != _NONE
+        h_start, h_stop = run_starts[keep], run_stops[keep]
+    else:
+        h_start = h_stop = np.zeros(0, np.int64)
+
+    holds: list[HoldOutcome] = []
+    for s, e in zip(h_start.tolist(), h_stop.tolist(), strict=True):
+        g = int(truth[s])
+        seg = dec[s:e]
+        hit = np.flatnonzero(seg == g)
+        n_starts = int(np.count_nonzero(starts_mask[s:e]))
+        if hit.size:
+            f = s + int(hit[0])
+            expected = 1 if starts_mask[f] else 0
+            holds.append(
+                HoldOutcome(
+                    gesture=names[g],
+                    start=s,
+                    stop=e,
+                    outcome=Outcome.CORRECT,
+                    latency_ms=1000.0 * float(t[f] - t[s]),
+                    spurious_switches=n_starts - expected,
+                    user=int(user[s]),
+                )
+            )
+        else:
+            other = seg[seg != _NONE]
+            if other.size:
+                holds.append(
+                    HoldOutcome(
+                        gesture=names[g],
+                        start=s,
+                        stop=e,
+                        outcome=Outcome.SUBSTITUTION,
+                        reported=names[int(other[0])],
+                        spurious_switches=n_starts,
+                        user=int(user[s]),
+                    )
+                )
+            else:
+                holds.append(
+                    HoldOutcome(
+                        gesture=names[g],
+                        start=s,
+                        stop=e,
+                        outcome=Outcome.DELETION,
+                        spurious_switches=n_starts,
+                        user=int(user[s]),
+                    )
+                )
+
+    insertions: list[Insertion] = []
+    outside = report_starts[truth[report_starts] == _NONE] if report_starts.size else report_starts
+    for i in outside.tolist():
+        k = int(np.searchsorted(h_start, i, side="right"))  # holds h_start[:k] begin before i
+        prev_g = int(truth[h_start[k - 1]]) if k > 0 else _NONE
+        next_g = int(truth[h_start[k]]) if k < h_start.size else _NONE
+        # Only neighbours of the same user: a report never "matches" another user's hold.
+        if k > 0 and user[h_start[k - 1]] != user[i]:
+            prev_g = _NONE
+        if k < h_start.size and user[h_start[k]] != user[i]:
+            next_g = _NONE
+        d = int(dec[i])
+        if d != prev_g and d != next_g:
+            insertions.append(
+                Insertion(
+                    gesture=names[d],
+                    index=i,
+                    t=float(t[i]),
+                    previous=names[prev_g] if prev_g != _NONE else None,
+                    next=names[next_g] if next_g != _NONE else None,
+                )
+            )
+    if insertions:
+        # Charge each insertion to the hold it leads into (the next hold of the same user).
+        approach = np.zeros(len(holds), dtype=np.int64)
+        for ins in insertions:
+            k = int(np.searchsorted(h_start, ins.index, side="right"))
+            if k < len(holds) and user[h_start[k]] == user[ins.index]:
+                approach[k] += 1
+        holds = [
+            dataclasses.replace(h, approach_insertions=int(a)) if a else h
+            for h, a in zip(holds, approach, strict=True)
+        ]
+    return StreamMetrics(
+        holds=tuple(holds), insertions=tuple(insertions), gestures=scored, n_samples=n
+    )
+
+
+# ------------------------------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class StaticMetrics:
+    """Metrics of one prediction per snapshot.
+
+    Attributes:
+        classes: the class names, in confusion-matrix order. confusion: (K, K + 1) counts; row =
+        true class, column = predicted class, last column = rejected
+            (prediction ``None``).
+        n: samples scored. accuracy_pct: predictions equal to the truth / samples [%] (samples whose
+        truth is ``None`` count as
+            correct only when rejected).
+        recognised_pct: gesture samples (truth a class not in ``nongesture_classes``) predicted
+        exactly [%]. false_accept_pct: non-gesture samples (truth in ``nongesture_classes`` or
+        ``None``) predicted as a
+            gesture class [%] (NaN when there are none).
+        rejected_pct: gesture samples predicted ``None`` [%].
+        per_class_pct: accuracy per true class [%].
+        nongesture_classes: the classes treated as non-gestures.
+    """
+
+    classes: tuple[str, ...]
+    confusion: np.ndarray
+    n: int
+    accuracy_pct: float
+    recognised_pct: float
+    false_accept_pct: float
+    rejected_pct: float
+    per_class_pct: dict[str, float]
+    nongesture_classes: tuple[str, ...] = ()
+
+    def to_dict(self) -> dict:
+        return {
+            "accuracy": self.accuracy_pct,
+            "recognised": self.recognised_pct,
+            "false_accept": self.false_accept_pct,
+            "rejected": self.rejected_pct,
+            "n": self.n,
+            "classes": list(self.classes),
+            "per_class": dict(self.per_class_pct),
+            "confusion": self.confusion.tolist(),
+        }
+
+
+def _names(values: Iterable, what: str) -> list[str | None]:
+    out: list[str | None] = []
+    for v in values:
+        if v is None:
+            out.append(None)
+        elif isinstance(v, float) and not np.isfinite(v):
+            raise TrainingDataError(f"static_metrics: {what} holds a non-finite value {v!r}")
+        else:
+            out.append(str(v.item() if isinstance(v, np.generic) else v))
+    return out
+
+
+def static_metrics(
+    y_true: Iterable,
+    y_pred: Iterable,
+    *,
+    classes: Sequence | None = None,
+    nongesture_classes: Iterable = (),
+) -> StaticMetrics:
+    """Accuracy, confusion matrix and open-set rates of snapshot predictions.
+
+    Args:
+        y_true: true class per sample (names or numbers; compared as strings); ``None`` = no class.
+        y_pred: predicted class per sample; ``None`` = rejected (nothing spotted). classes: class
+        order of the confusion matrix (default: sorted true and predicted classes).
+        nongesture_classes: true classes that are non-gestures (open set): their samples should be
+        rejected
+            or predicted as a non-gesture class, and count towards the false-accept rate.
+
+    Raises:
+        TrainingDataError: on different lengths, no samples, or a class missing from ``classes``.
+    """
+    yt = _names(y_true, "y_true")
+    yp = _names(y_pred, "y_pred")
+    if len(yt) != len(yp):
+        raise TrainingDataError(
+            f"static_metrics: y_true has {len(yt)} entries but y_pred has {len(yp)}"
+        )
+    if not yt:
+        raise TrainingDataError("static_metrics: no samples to score")
+    nong = tuple(dict.fromkeys(_names(nongesture_classes, "nongesture_classes")))
+    if classes is None:
+        present = {c for c in yt + yp if c is not None} | {c for c in nong if c is not None}
+        cls = tuple(sorted(present, key=_natural_key))
+    else:
+        cls = tuple(dict.fromkeys(_names(classes, "classes")))
+        unknown = sorted({c for c in yt + yp if c is not None and c not in cls}, key=_natural_key)
+        if unknown:
+            raise TrainingDataError(
+                f"static_metrics: class(es) {', '.join(unknown)} not in classes ({', '.join(cls)})"
+            )
+    index = {c: i for i, c in enumerate(cls)}
+    k = len(cls)
+    ti = np.array([k if c is None else index[c] for c in yt], dtype=np.int64)  # k: no true class
+    pi = np.array([k if c is None else index[c] for c in yp], dtype=np.int64)  # k: rejected
+    conf = np.zeros((k + 1, k + 1), dtype=np.int64)
+    np.add.at(conf, (ti, pi), 1)
+    confusion = conf[:k, :]
+    n = len(yt)
+    accuracy = 100.0 * float(np.count_nonzero(ti == pi)) / n
+    ng_idx = np.array([index[c] for c in nong if c in index], dtype=np.int64)
+    is_ng_true = np.isin(ti, ng_idx) | (ti == k)
+    is_gesture_pred = (pi != k) & ~np.isin(pi, ng_idx)
+    gest = ~is_ng_true
+    recognised = (
+        100.0 * float(np.count_nonzero(gest & (ti == pi))) / gest.sum()
+        if gest.any()
+        else float("nan")
+    )
+    rejected = (
+        100.0 * float(np.count_nonzero(gest & (pi == k))) / gest.sum()
+        if gest.any()
+        else float("nan")
+    )
+    false_accept = (
+        100.0 * float(np.count_nonzero(is_ng_true & is_gesture_pred)) / is_ng_true.sum()
+        if is_ng_true.any()
+        else float("nan")
+    )
+    per_class = {}
+    for c, i in index.items():
+        row = confusion[i]
+        per_class[c] = 100.0 * float(row[i]) / float(row.sum()) if row.sum() else float("nan")
+    confusion.setflags(write=False)
+    return StaticMetrics(
+        classes=cls,
+        confusion=confusion,
+        n=n,
+        accuracy_pct=accuracy,
+        recognised_pct=recognised,
+        false_accept_pct=false_accept,
+        rejected_pct=rejected,
+        per_class_pct=per_class,
+        nongesture_classes=nong,
+    )
+
+
+def _natural_key(name: str) -> tuple:
+    """Sort "G2" before "G10" and "2" before "10"."""
+    digits = "".join(ch for ch in name if ch.isdigit())
+    prefix = "".join(ch for ch in name if not ch.isdigit())
+    return (prefix, int(digits) if digits else -1, name)

@@ -1,0 +1,157 @@
+"""The arm-only kinematic model used for IK, and where the MJCF files live.
+
+``models/arm_scene.xml`` holds the IRB 140-like arm, its suction tool and the static obstacles (floor,
+table, tray) but no boxes, so a mink ``Configuration`` built on it has exactly the six arm joints as
+variables. ``models/cell.xml`` (the simulation, :mod:`teleop.sim.cell`) includes the same arm and obstacle
+files, so forward kinematics agree between the two models to the last bit.
+"""
+
+from __future__ import annotations
+
+import logging
+from importlib import resources
+from pathlib import Path
+
+import mujoco
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from teleop.errors import ModelError
+
+__all__ = [
+    "ARM_JOINTS",
+    "ARM_MOVING_GEOMS",
+    "ArmModel",
+    "CUP_GEOM",
+    "MODELS_DIR",
+    "OBSTACLE_GEOMS",
+    "TCP_SITE",
+    "TOOL_BODY",
+    "load_model",
+]
+
+log = logging.getLogger(__name__)
+
+MODELS_DIR = Path(str(resources.files("teleop.models")))
+"""The MJCF folder: ``models/`` at the top of the repository, installed as the package data
+``teleop.models`` (``[tool.setuptools.package-dir]`` in ``pyproject.toml``)."""
+
+ARM_JOINTS = ("j1", "j2", "j3", "j4", "j5", "j6")
+ARM_ACTUATORS = ("a1", "a2", "a3", "a4", "a5", "a6")
+TCP_SITE = "tcp"
+TOOL_BODY = "tool"
+CUP_GEOM = "suction_cup"
+HOME_KEY = "home"
+SPEED_NUMERIC = "irb140_max_joint_speed"
+
+ARM_MOVING_GEOMS = (
+    "link2_upper_arm",
+    "link3_elbow",
+    "link4_forearm",
+    "link5_wrist",
+    "link6_flange",
+    "tool_stem",
+    CUP_GEOM,
+)
+"""Arm geoms that can approach the table (the base and the J1 column cannot)."""
+
+OBSTACLE_GEOMS = ("floor", "table_top", "tray_floor", "tray_rim_xp", "tray_rim_xn", "tray_rim_yp", "tray_rim_yn")
+"""Static geoms the arm must keep clear of (collision slowdown and mink's CollisionAvoidanceLimit)."""
+
+
+def load_model(name: str | Path) -> mujoco.MjModel:
+    """Compile an MJCF file, by name in :data:`MODELS_DIR` (``"cell.xml"``) or by path.
+
+    Raises:
+        ModelError: the file is missing or does not compile (MuJoCo's message included).
+    """
+    path = Path(name)
+    if not path.is_absolute() and not path.exists():
+        path = MODELS_DIR / path
+    if not path.is_file():
+        raise ModelError(f"MJCF file {path} not found (expected the models/ folder at {MODELS_DIR})")
+    try:
+        return mujoco.MjModel.from_xml_path(str(path))
+    except ValueError as exc:
+        raise ModelError(f"MJCF file {path} does not compile: {exc}") from None
+
+
+def require_names(model: mujoco.MjModel, kind: mujoco.mjtObj, names, where: str) -> list[int]:
+    """Ids of ``names`` of object type ``kind``; ModelError naming the first missing one."""
+    ids = []
+    for n in names:
+        i = mujoco.mj_name2id(model, kind, n)
+        if i < 0:
+            label = str(kind).split(".")[-1].removeprefix("mjOBJ_").lower()
+            raise ModelError(f"{where}: the model has no {label} named {n!r}")
+        ids.append(i)
+    return ids
+
+
+class ArmModel:
+    """The six-joint arm with its TCP site and obstacles: FK, Jacobian, limits, speeds, home.
+
+    Args:
+        path: MJCF file; default ``models/arm_scene.xml``.
+    """
+
+    def __init__(self, path: str | Path = "arm_scene.xml") -> None:
+        self.model = load_model(path)
+        where = f"arm model {path}"
+        if self.model.nq != len(ARM_JOINTS) or self.model.nv != len(ARM_JOINTS):
+            raise ModelError(f"{where}: expected exactly the 6 arm joints (nq = nv = 6), got nq {self.model.nq}")
+        self.data = mujoco.MjData(self.model)
+        self.joint_ids = require_names(self.model, mujoco.mjtObj.mjOBJ_JOINT, ARM_JOINTS, where)
+        self.tcp_site_id = require_names(self.model, mujoco.mjtObj.mjOBJ_SITE, [TCP_SITE], where)[0]
+        self.arm_geom_ids = require_names(self.model, mujoco.mjtObj.mjOBJ_GEOM, ARM_MOVING_GEOMS, where)
+        self.obstacle_geom_ids = require_names(self.model, mujoco.mjtObj.mjOBJ_GEOM, OBSTACLE_GEOMS, where)
+        key = require_names(self.model, mujoco.mjtObj.mjOBJ_KEY, [HOME_KEY], where)[0]
+        self.home_q: NDArray[np.float64] = self.model.key_qpos[key].copy()
+        self.q_lower = self.model.jnt_range[self.joint_ids, 0].copy()
+        self.q_upper = self.model.jnt_range[self.joint_ids, 1].copy()
+        num = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_NUMERIC, SPEED_NUMERIC)
+        if num < 0 or self.model.numeric_size[num] != 6:
+            raise ModelError(f"{where}: expected a 6-value <numeric name={SPEED_NUMERIC!r}> (joint speeds, rad/s)")
+        adr = self.model.numeric_adr[num]
+        self.max_speed_rps: NDArray[np.float64] = self.model.numeric_data[adr : adr + 6].copy()
+        self._jacp = np.zeros((3, 6))
+        self._jacr = np.zeros((3, 6))
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        return ARM_JOINTS
+
+    def _forward(self, q: ArrayLike) -> None:
+        q = np.asarray(q, dtype=np.float64)
+        if q.shape != (6,):
+            raise ModelError(f"arm model: expected 6 joint angles, got shape {q.shape}")
+        self.data.qpos[:] = q
+        mujoco.mj_kinematics(self.model, self.data)
+        mujoco.mj_comPos(self.model, self.data)
+
+    def fk(self, q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """TCP pose at ``q``: position [m] and rotation matrix (3, 3), world frame."""
+        self._forward(q)
+        return self.data.site_xpos[self.tcp_site_id].copy(), self.data.site_xmat[self.tcp_site_id].reshape(3, 3).copy()
+
+    def jacobian(self, q: ArrayLike) -> NDArray[np.float64]:
+        """The 6x6 TCP Jacobian at ``q``: rows linear [m/rad] then angular [1], world axes, at the TCP."""
+        self._forward(q)
+        mujoco.mj_jacSite(self.model, self.data, self._jacp, self._jacr, self.tcp_site_id)
+        return np.vstack([self._jacp, self._jacr])
+
+    def condition_number(self, q: ArrayLike) -> float:
+        """Condition number of :meth:`jacobian` (inf at a singularity)."""
+        s = np.linalg.svd(self.jacobian(q), compute_uv=False)
+        return float(s[0] / s[-1]) if s[-1] > 1e-12 * s[0] else float("inf")
+
+    def min_obstacle_distance(self, q: ArrayLike, distmax_m: float) -> float:
+        """Smallest signed distance [m] between a moving arm geom and an obstacle, capped at ``distmax_m``."""
+        self._forward(q)
+        best = distmax_m
+        for g1 in self.arm_geom_ids:
+            for g2 in self.obstacle_geom_ids:
+                d = mujoco.mj_geomDistance(self.model, self.data, g1, g2, best, None)
+                if d < best:
+                    best = d
+        return float(best)

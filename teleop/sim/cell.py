@@ -1,0 +1,132 @@
+"""The simulated robot cell: the MuJoCo model and data of the arm, the table, the tray and the boxes."""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+
+import mujoco
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from teleop.sim.arm_model import ARM_ACTUATORS, ARM_JOINTS, CUP_GEOM, HOME_KEY, TCP_SITE, TOOL_BODY, load_model, require_names
+from teleop.errors import ModelError
+from teleop.sim.suction import BoxHandle, Suction, SuctionConfig, SuctionResult
+
+__all__ = ["BOX_NAMES", "Cell"]
+
+log = logging.getLogger(__name__)
+
+BOX_NAMES = ("box_small", "box_medium", "box_large")
+TRAY_SITE = "tray_centre"
+
+
+class Cell:
+    """The arm with its suction tool, the table, the tray and three boxes on free joints.
+
+    The arm is driven by position actuators (:meth:`set_arm_target`); :meth:`step` advances the physics by
+    whole time steps (2 ms in ``models/cell.xml``). Construction resets to the ``home`` keyframe.
+
+    Args:
+        path: MJCF file; default ``models/cell.xml``.
+        suction: the grip test (:class:`~teleop.sim.suction.SuctionConfig`).
+    """
+
+    def __init__(self, path: str | Path = "cell.xml", *, suction: SuctionConfig | None = None) -> None:
+        self.model = load_model(path)
+        self.data = mujoco.MjData(self.model)
+        where = f"cell model {path}"
+        joints = require_names(self.model, mujoco.mjtObj.mjOBJ_JOINT, ARM_JOINTS, where)
+        self.arm_qpos_adr = self.model.jnt_qposadr[joints].copy()
+        self.arm_dof_adr = self.model.jnt_dofadr[joints].copy()
+        self.actuator_ids = np.array(require_names(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, ARM_ACTUATORS, where))
+        self.tcp_site_id = require_names(self.model, mujoco.mjtObj.mjOBJ_SITE, [TCP_SITE], where)[0]
+        self.tray_site_id = require_names(self.model, mujoco.mjtObj.mjOBJ_SITE, [TRAY_SITE], where)[0]
+        self.home_key_id = require_names(self.model, mujoco.mjtObj.mjOBJ_KEY, [HOME_KEY], where)[0]
+        tool = require_names(self.model, mujoco.mjtObj.mjOBJ_BODY, [TOOL_BODY], where)[0]
+        cup = require_names(self.model, mujoco.mjtObj.mjOBJ_GEOM, [CUP_GEOM], where)[0]
+        bodies = require_names(self.model, mujoco.mjtObj.mjOBJ_BODY, BOX_NAMES, where)
+        geoms = require_names(self.model, mujoco.mjtObj.mjOBJ_GEOM, [f"{n}_geom" for n in BOX_NAMES], where)
+        eqs = require_names(self.model, mujoco.mjtObj.mjOBJ_EQUALITY, [f"suction_{n}" for n in BOX_NAMES], where)
+        self._boxes = {n: BoxHandle(n, b, g, e) for n, b, g, e in zip(BOX_NAMES, bodies, geoms, eqs, strict=True)}
+        self.suction = Suction(
+            self.model, self.data, tool_body=tool, cup_geom=cup, tcp_site=self.tcp_site_id, boxes=self._boxes, config=suction
+        )
+        self._eq_data0 = self.model.eq_data.copy()
+        self.reset()
+
+    # -- state -------------------------------------------------------------------------------------------
+    def reset(self) -> None:
+        """Back to the ``home`` keyframe: arm at home, boxes on the table, vacuum off."""
+        mujoco.mj_resetDataKeyframe(self.model, self.data, self.home_key_id)
+        self.model.eq_data[:] = self._eq_data0
+        self.data.eq_active[:] = 0
+        mujoco.mj_forward(self.model, self.data)
+
+    @property
+    def time_s(self) -> float:
+        """Simulated time [s] since the last reset."""
+        return float(self.data.time)
+
+    @property
+    def physics_dt_s(self) -> float:
+        """The physics time step [s]."""
+        return float(self.model.opt.timestep)
+
+    @property
+    def box_names(self) -> tuple[str, ...]:
+        return BOX_NAMES
+
+    @property
+    def home_q(self) -> NDArray[np.float64]:
+        """The arm's joint angles [rad] at the ``home`` keyframe."""
+        return self.model.key_qpos[self.home_key_id, self.arm_qpos_adr].copy()
+
+    def step(self, n: int = 1) -> None:
+        """Advance the physics by ``n`` time steps."""
+        if not isinstance(n, (int, np.integer)) or n < 1:
+            raise ModelError(f"Cell.step: expected a positive whole number of steps, got {n!r}")
+        mujoco.mj_step(self.model, self.data, nstep=int(n))
+
+    def set_arm_target(self, q: ArrayLike) -> None:
+        """Joint position targets [rad] for the six position actuators."""
+        q = np.asarray(q, dtype=np.float64)
+        if q.shape != (6,) or not np.all(np.isfinite(q)):
+            raise ModelError(f"Cell.set_arm_target: expected 6 finite joint angles, got {q!r}")
+        self.data.ctrl[self.actuator_ids] = q
+
+    def arm_q(self) -> NDArray[np.float64]:
+        """The arm's measured joint angles [rad]."""
+        return self.data.qpos[self.arm_qpos_adr].copy()
+
+    def arm_qd(self) -> NDArray[np.float64]:
+        """The arm's measured joint speeds [rad/s]."""
+        return self.data.qvel[self.arm_dof_adr].copy()
+
+    def tcp_pose(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """The TCP (suction cup face) pose: position [m] and quaternion (w, x, y, z), world frame."""
+        pos = self.data.site_xpos[self.tcp_site_id].copy()
+        quat = np.empty(4)
+        mujoco.mju_mat2Quat(quat, self.data.site_xmat[self.tcp_site_id])
+        return pos, quat
+
+    def box_poses(self) -> dict[str, tuple[NDArray[np.float64], NDArray[np.float64]]]:
+        """Every box's pose: name → (position [m], quaternion wxyz)."""
+        return {n: (self.data.xpos[b.body_id].copy(), self.data.xquat[b.body_id].copy()) for n, b in self._boxes.items()}
+
+    def tray_position(self) -> NDArray[np.float64]:
+        """The centre of the tray's floor [m]."""
+        return self.data.site_xpos[self.tray_site_id].copy()
+
+    # -- suction -----------------------------------------------------------------------------------------
+    def suction_on(self) -> SuctionResult:
+        """Vacuum on: grip the box under the cup; a false result (with its reason) when there is none."""
+        return self.suction.activate()
+
+    def suction_off(self) -> str | None:
+        """Vacuum off: release the held box; its name, or None."""
+        return self.suction.release()
+
+    def attached(self) -> str | None:
+        """The box held by the vacuum, or None."""
+        return self.suction.attached()

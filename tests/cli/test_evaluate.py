@@ -1,0 +1,190 @@
+"""Tests of ``glove-teleop evaluate`` (in-process): a model on recordings, and UC2017 LOUO on a small CSV."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import pytest
+
+from teleop.cli.main import main
+
+from tests.support import uc2017_synth as _uc2017_synth
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory):
+    d = tmp_path_factory.mktemp("eval")
+    train, test, model = d / "train.npz", d / "test.npz", d / "model.npz"
+    assert (
+        main(
+            [
+                "simulate",
+                "--out",
+                str(train),
+                "--script",
+                "training",
+                "--reps",
+                "3",
+                "--seed",
+                "1",
+                "--quiet",
+            ]
+        )
+        == 0
+    )
+    assert (
+        main(
+            [
+                "simulate",
+                "--out",
+                str(test),
+                "--script",
+                "paper-test",
+                "--reps",
+                "2",
+                "--seed",
+                "2",
+                "--quiet",
+            ]
+        )
+        == 0
+    )
+    assert (
+        main(
+            [
+                "train",
+                "--data",
+                str(train),
+                "--out",
+                str(model),
+                "--preset",
+                "ours",
+                "--epochs",
+                "100",
+                "--quiet",
+            ]
+        )
+        == 0
+    )
+    return train, test, model
+
+
+def test_evaluate_prints_the_table_and_writes_json(files, tmp_path, capsys):
+    _, test, model = files
+    capsys.readouterr()
+    js = tmp_path / "eval.json"
+    assert (
+        main(["evaluate", "--model", str(model), "--data", str(test), "--json", str(js), "--quiet"])
+        == 0
+    )
+    out = capsys.readouterr().out
+    assert "RR %" in out and "mean RR" in out and "us per push" in out
+    doc = json.loads(js.read_text())
+    m = doc["metrics"]
+    assert set(m["per_gesture"]) == {f"G{i}" for i in range(1, 11)}
+    assert m["occurrences"] == 20 and m["correct"] + m["substitutions"] + m["deletions"] == 20
+    assert 0 <= m["mean_rr"] <= 100 and doc["push_us"] > 0 and str(test) in doc["per_file"]
+
+
+def test_evaluate_usage_errors_exit_2(files, tmp_path, capsys):
+    train, _, model = files
+    assert main(["evaluate", "--model", str(model)]) == 2
+    assert "expected --model MODEL --data FILE..." in capsys.readouterr().err
+    assert main(["evaluate", "--model", str(tmp_path / "none.npz"), "--data", str(train)]) == 2
+    assert "none.npz: no such model file" in capsys.readouterr().err
+    assert main(["evaluate", "--uc2017", "x.csv", "--model", str(model)]) == 2
+    assert "give either --uc2017 CSV or --model MODEL --data FILE" in capsys.readouterr().err
+    assert main(["evaluate", "--uc2017", str(tmp_path / "no.csv")]) == 2
+    assert "no such UC2017 file" in capsys.readouterr().err
+    assert main(["evaluate", "--uc2017", str(tmp_path / "no.csv"), "--configs", "paper,mine"]) == 2
+    assert "expected 'paper' and/or 'ours'" in capsys.readouterr().err
+
+
+def test_evaluate_uc2017_louo_writes_the_issues_json(tmp_path, capsys):
+    csv = _uc2017_synth.write_csv(tmp_path / "sg24.csv", users=(1, 2), per_class=3)
+    js = tmp_path / "louo.json"
+    rc = main(
+        [
+            "evaluate",
+            "--uc2017",
+            str(csv),
+            "--protocol",
+            "louo",
+            "--paper-epochs",
+            "300",
+            "--ours-epochs",
+            "40",
+            "--ensemble",
+            "1",
+            "--json",
+            str(js),
+            "--quiet",
+        ]
+    )
+    assert rc == 0
+    out = capsys.readouterr().out
+    assert "leave-one-user-out" in out and "x(t-n) := x(t)" in out
+    louo = json.loads(js.read_text())["louo"]
+    assert set(louo) == {"paper", "ours", "open_set"}
+    assert set(louo["paper"]["per_user"]) == {"1", "2"} and set(louo["open_set"]["ours"]) == {
+        "recognised",
+        "false_accept",
+    }
+
+
+def test_snapshot_recordings_get_static_accuracy_with_open_set_rates(tmp_path, capsys):
+    from glove.datasets.uc2017 import load_uc2017, to_recording
+
+    csv = _uc2017_synth.write_csv(tmp_path / "sg24.csv", users=(1, 2), per_class=3, user_shift=0.0)
+    rec_path = to_recording(load_uc2017(csv)).save(tmp_path / "snap.npz")
+    model = tmp_path / "snap_model.npz"
+    assert (
+        main(
+            [
+                "train",
+                "--data",
+                str(rec_path),
+                "--out",
+                str(model),
+                "--preset",
+                "ours",
+                "--n-lag",
+                "0",
+                "--epochs",
+                "150",
+                "--quiet",
+            ]
+        )
+        == 0
+    )
+    out = capsys.readouterr().out
+    assert "net 1: 18 gestures" in out
+    from spotting.spotter import Spotter
+
+    ng = Spotter.load(model).nongesture_classes  # the file's named non-gestures, then random shapes
+    assert ng[:6] == ("19", "20", "21", "22", "23", "24") and all(
+        c.startswith("RAND") for c in ng[6:]
+    )
+    js = tmp_path / "snap.json"
+    assert (
+        main(
+            [
+                "evaluate",
+                "--model",
+                str(model),
+                "--data",
+                str(rec_path),
+                "--json",
+                str(js),
+                "--quiet",
+            ]
+        )
+        == 0
+    )
+    doc = json.loads(js.read_text())["per_file"][str(rec_path)]
+    assert doc["kind"] == "snapshots" and doc["n"] == 2 * 24 * 3
+    assert (
+        doc["recognised"] > 80.0 and doc["false_accept"] < 20.0
+    )  # training data: well separated classes

@@ -1,0 +1,128 @@
+"""``glove-teleop info``: the summary of .npz, .csv and interrupted recordings."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tests.support.glove_fixtures import simple_recording
+
+from glove.io.csv_io import save_csv  # noqa: E402
+from glove.io.recording import Recording  # noqa: E402
+from glove.io.recording_writer import RecordingWriter  # noqa: E402
+from glove.datasets.uc2017 import default_path, load_uc2017, to_recording  # noqa: E402
+from teleop.cli.main import main  # noqa: E402
+
+
+def _jittery(tmp_path) -> Path:
+    base = simple_recording(100)
+    t = base.t.copy()
+    t[50:] += 0.045  # 3 periods missing before sample 50
+    t[10] += 0.002
+    rec = Recording(t=t, angles=base.angles, button=base.button, label=base.label, phase=base.phase,
+                    user=np.r_[np.full(60, 1), np.full(40, 2)], class_names=base.class_names,
+                    calibration=base.calibration, source="test", raw=base.raw, dropped_bytes=7, dropped_records=3)
+    return rec.save(tmp_path / "j.npz")
+
+
+def test_summary_fields(tmp_path, capsys):
+    path = _jittery(tmp_path)
+    assert main(["info", str(path), "--json", str(tmp_path / "s.json")]) == 0
+    s = json.loads((tmp_path / "s.json").read_text())
+    assert s["samples"] == 100
+    assert s["duration_s"] == pytest.approx(99 * 0.015 + 0.045)
+    assert s["period_s"] == 0.015 and s["measured_period_s"] == pytest.approx(0.015)
+    dt = np.diff(np.load(path)["t"])
+    assert s["jitter_s"] == pytest.approx(float(np.std(dt)))
+    assert s["gaps"]["count"] == 1 and s["gaps"]["missing_periods"] == 3
+    assert s["gaps"]["first"] == [{"index": 50, "t_s": pytest.approx(50 * 0.015 + 0.045), "step_s": pytest.approx(0.06)}]
+    assert s["classes"] == {"fist": 50, "open": 25} and s["unlabelled"] == 25
+    assert s["users"] == {"1": 60, "2": 40}
+    assert s["phases"] == {"HOLD": 75, "TRANSITION": 25}
+    assert (s["dropped_bytes"], s["dropped_records"]) == (7, 3)
+    assert s["has_raw"] and s["button_pressed"] == 50
+    out = capsys.readouterr().out
+    assert "samples    100\n" in out
+    assert "classes    2: fist: 50, open: 25; unlabelled: 25" in out
+    assert "users      1: 60, 2: 40" in out
+    assert "dropped    7 bytes, 3 records" in out
+
+
+def test_csv_gives_the_same_summary_as_npz(tmp_path, capsys):
+    path = _jittery(tmp_path)
+    from glove.io.recording import load_recording
+
+    csv_path = save_csv(load_recording(path), tmp_path / "j.csv")
+    main(["info", str(path), "--json", str(tmp_path / "a.json")])
+    main(["info", str(csv_path), "--json", str(tmp_path / "b.json")])
+    a = json.loads((tmp_path / "a.json").read_text())
+    b = json.loads((tmp_path / "b.json").read_text())
+    a.pop("file"), b.pop("file")
+    assert a == b
+
+
+def test_interrupted_recording_is_summarised_and_recovered(tmp_path, capsys):
+    rec = simple_recording(35)
+    w = RecordingWriter(tmp_path / "r.npz", chunk_samples=10)
+    for s in rec.samples():
+        w.append(s)
+    # process "dies" here: 30 samples flushed, 5 lost
+    partial = tmp_path / "r.npz.partial"
+    assert main(["info", str(partial), "--recover", str(tmp_path / "r.npz")]) == 0
+    out = capsys.readouterr().out
+    assert "(recovered from an interrupted recording)" in out and "samples    30\n" in out
+    assert "recovered  30 samples written to" in out
+    assert main(["info", str(tmp_path / "r.npz")]) == 0
+    assert main(["info", str(tmp_path / "r.npz"), "--recover", str(tmp_path / "z.npz")]) == 2
+    assert "--recover is for an interrupted recording's .partial folder" in capsys.readouterr().err
+
+
+def test_bad_file_exits_2_with_one_line_and_leaves_it_untouched(tmp_path, capsys):
+    bad = tmp_path / "bad.npz"
+    bad.write_bytes(b"not a recording")
+    assert main(["info", str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert err == f"glove-teleop info: error: {bad}: not a readable .npz recording (not a zip archive)\n"
+    assert bad.read_bytes() == b"not a recording"
+    assert main(["info", str(tmp_path / "missing.npz")]) == 2
+    assert "no such recording file" in capsys.readouterr().err
+    assert main(["info", str(_jittery(tmp_path)), "--json", str(tmp_path / "no" / "s.json")]) == 2
+    assert "--json" in capsys.readouterr().err
+
+
+def test_uc2017_snapshots(tmp_path, capsys):
+    path = to_recording(load_uc2017()).save(tmp_path / "uc.npz")
+    assert main(["info", str(path), "--json", str(tmp_path / "u.json")]) == 0
+    s = json.loads((tmp_path / "u.json").read_text())
+    assert s["samples"] == 2160 and len(s["classes"]) == 24 and set(s["classes"].values()) == {90}
+    assert s["users"] == {"1": 600, "2": 600, "3": 360, "4": 240, "5": 240, "6": 120}
+    assert "kind       snapshots" in capsys.readouterr().out
+
+
+def test_empty_recording(tmp_path, capsys):
+    path = Recording(t=[], angles=np.zeros((0, 22)), button=[]).save(tmp_path / "e.npz")
+    assert main(["info", str(path), "--json", str(tmp_path / "e.json")]) == 0
+    s = json.loads((tmp_path / "e.json").read_text())
+    assert s["samples"] == 0 and s["measured_period_s"] is None and s["gaps"]["count"] == 0
+
+
+def test_out_of_range_angles_and_repeated_timestamps_are_reported(tmp_path, capsys):
+    base = simple_recording(20)
+    angles = base.angles.copy()
+    angles[3, 21] = 500.0  # wrist yaw far beyond -25..35 deg
+    angles[7, 0] = -1e3
+    angles[8, 0] = 70.0 + 0.2 * 90  # within the 25 % margin: not bad
+    t = base.t.copy()
+    t[5] = t[4]
+    rec = Recording(t=t, angles=angles, button=base.button)
+    path = rec.save(tmp_path / "b.npz")
+    assert main(["info", str(path), "--json", str(tmp_path / "b.json")]) == 0
+    s = json.loads((tmp_path / "b.json").read_text())
+    assert s["out_of_range"]["samples"] == 2
+    assert s["out_of_range"]["channels"] == {"thumb_rot": 1, "wrist_yaw": 1}
+    assert s["repeated_t"] == 1
+    assert "bad        2 samples with an angle out of range (thumb_rot: 1, wrist_yaw: 1); 1 repeated" in capsys.readouterr().out

@@ -1,0 +1,152 @@
+"""Tests of ``glove-teleop reproduce`` (in-process, tiny settings)."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from teleop.cli.main import main
+
+
+def test_reproduce_help_lists_the_options(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["reproduce", "--help"])
+    assert exc.value.code == 0
+    out = capsys.readouterr().out
+    for opt in ("--tests", "--reps", "--users", "--seed", "--json", "--sim", "--configs"):
+        assert opt in out
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["--tests", "5"], "tests must be among 1,2,3,4"),
+        (["--tests", "a"], "expected test numbers like 1,2,3,4"),
+        (["--reps", "0"], "expected a positive integer, got '0'"),
+        (["--users", "-2"], "expected a positive integer, got '-2'"),
+        (["--configs", "mine"], "configurations must be among paper,ours"),
+    ],
+)
+def test_reproduce_rejects_bad_options_with_exit_2(argv, message, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["reproduce", *argv])
+    assert exc.value.code == 2
+    assert message in capsys.readouterr().err
+
+
+def test_reproduce_rejects_an_unknown_simulator_field_naming_the_valid_ones(capsys):
+    rc = main(
+        ["reproduce", "--tests", "1", "--reps", "1", "--users", "1", "--sim", "no_such_knob=1"]
+    )
+    assert rc == 2
+    err = capsys.readouterr().err
+    assert "unknown SimConfig field(s) no_such_knob; valid fields:" in err
+    assert err.count("\n") == 1
+
+
+def test_reproduce_rejects_a_malformed_sim_override(capsys):
+    rc = main(["reproduce", "--tests", "1", "--sim", "noequals"])
+    assert rc == 2
+    assert "--sim 'noequals': expected FIELD=VALUE" in capsys.readouterr().err
+
+
+def test_reproduce_json_into_a_missing_folder_fails_before_running(tmp_path, capsys):
+    rc = main(
+        [
+            "reproduce",
+            "--tests",
+            "1",
+            "--reps",
+            "1",
+            "--users",
+            "1",
+            "--json",
+            str(tmp_path / "nope" / "r.json"),
+        ]
+    )
+    assert rc == 2
+    assert "folder" in capsys.readouterr().err and not (tmp_path / "nope").exists()
+
+
+def test_reproduce_tiny_run_prints_both_tables_and_writes_the_json_keys(tmp_path, capsys):
+    out_json = tmp_path / "r.json"
+    rc = main(
+        [
+            "reproduce",
+            "--tests",
+            "1,3",
+            "--reps",
+            "2",
+            "--users",
+            "1",
+            "--train-reps",
+            "3",
+            "--seed",
+            "1",
+            "--json",
+            str(out_json),
+            "--quiet",
+        ]
+    )
+    assert rc == 0
+    out = capsys.readouterr().out
+    assert "Table II" in out and "Table III" in out
+    assert "T1 rep." in out and "T3 ours" in out
+    doc = json.loads(out_json.read_text())
+    assert set(doc["tests"]) == {"1", "3"}
+    t1 = doc["tests"]["1"]
+    assert t1["paper_reported"]["mean_rr"] == 98.4
+    assert set(t1["paper_reported"]["per_gesture"]) == {f"G{i}" for i in range(1, 11)}
+    for cfg in ("paper", "ours"):
+        entry = t1[cfg]
+        for key in (
+            "mean_rr",
+            "per_gesture",
+            "substitutions",
+            "insertions",
+            "deletions",
+            "computational_time_s",
+            "training_time_s",
+        ):
+            assert key in entry, (cfg, key)
+        assert set(entry["per_gesture"]) == {f"G{i}" for i in range(1, 11)}
+        assert 0.0 <= entry["mean_rr"] <= 100.0
+        assert entry["training_time_s"] > 0 and entry["computational_time_s"] > 0
+    assert doc["tests"]["3"]["paper"]["spotter_config"]["nongestures"] == "manual"
+    assert doc["tests"]["1"]["paper"]["spotter_config"]["n_lag"] == 1
+
+
+@pytest.mark.parametrize(
+    "item, message",
+    [
+        ("alpha=1", "--spotter alpha=1: expected CONFIG.FIELD=VALUE"),
+        ("mine.alpha=1", "spotter override mine.alpha: unknown configuration 'mine'"),
+        ("paper.no_such=1", "spotter override paper.no_such: SpotterConfig has no field 'no_such'; valid fields:"),
+        ("paper.alpha=-3", "spotter override paper.alpha: SpotterConfig.alpha must be a number"),
+    ],
+)
+def test_reproduce_rejects_a_bad_spotter_override_before_running(item, message, capsys):
+    rc = main(["reproduce", "--tests", "1", "--reps", "1", "--users", "1", "--spotter", item])
+    assert rc == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1
+
+
+def test_a_spotter_override_changes_only_the_configuration_it_names(tmp_path, capsys):
+    out_json = tmp_path / "r.json"
+    argv = ["reproduce", "--tests", "2", "--reps", "1", "--users", "1", "--train-reps", "2",
+            "--configs", "paper", "--jobs", "1", "--quiet", "--spotter", "paper.epochs=7",
+            "--spotter", "ours.accept_threshold=0.9", "--json", str(out_json)]
+    assert main(argv) == 0
+    doc = json.loads(out_json.read_text())
+    assert doc["settings"]["spotter_overrides"] == [["paper", "epochs", 7], ["ours", "accept_threshold", 0.9]]
+    assert doc["tests"]["2"]["paper"]["spotter_config"]["epochs"] == 7  # the run really used it
+    from spotting.experiments import runner as experiments
+
+    spec = experiments.TESTS[2]
+    overrides = [("paper", "epochs", 7), ("ours", "accept_threshold", 0.9)]
+    paper = experiments.spotter_config(spec, "paper", overrides=overrides)
+    ours = experiments.spotter_config(spec, "ours", overrides=overrides)
+    assert (paper.epochs, paper.accept_threshold) == (7, experiments.spotter_config(spec, "paper").accept_threshold)
+    assert (ours.accept_threshold, ours.epochs) == (0.9, experiments.spotter_config(spec, "ours").epochs)

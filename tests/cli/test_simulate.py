@@ -1,0 +1,162 @@
+"""``glove-teleop simulate``: writes a labelled recording; --stats prints the spread table; bad input
+exits 2 with one line naming the problem."""
+
+import json
+
+import numpy as np
+import pytest
+
+from glove.io.recording import Phase, load_recording
+from glove.datasets.uc2017 import default_path as uc2017_path
+from teleop.cli.main import main
+
+
+def test_writes_a_recording_with_ground_truth(tmp_path, capsys):
+    out = tmp_path / "sim.npz"
+    rc = main(
+        [
+            "simulate",
+            "--out",
+            str(out),
+            "--users",
+            "1,3",
+            "--reps",
+            "2",
+            "--seed",
+            "4",
+            "--json",
+            str(tmp_path / "s.json"),
+            "--quiet",
+        ]
+    )
+    assert rc == 0
+    stdout = capsys.readouterr().out
+    assert (
+        f"wrote {out}" in stdout
+        and "users 1,3" in stdout
+        and "paper-test (20 steps per user)" in stdout
+    )
+    rec = load_recording(out)
+    assert set(np.unique(rec.user).tolist()) == {1, 3}
+    assert rec.meta["seed"] == 4 and rec.meta["script"] == "paper-test"
+    assert set(np.unique(rec.phase).tolist()) == {Phase.HOLD, Phase.TRANSITION, Phase.REST}
+    assert {rec.class_names[k] for k in np.unique(rec.label[rec.label >= 0])} == {
+        f"G{i}" for i in range(1, 11)
+    }
+    summary = json.loads((tmp_path / "s.json").read_text())
+    assert summary["samples"] == len(rec) and summary["users"] == [1, 3]
+
+
+def test_same_seed_same_file_bytes(tmp_path):
+    for name in ("a", "b"):
+        assert (
+            main(
+                [
+                    "simulate",
+                    "--out",
+                    str(tmp_path / name),
+                    "--script",
+                    "test4",
+                    "--reps",
+                    "1",
+                    "--quiet",
+                ]
+            )
+            == 0
+        )
+    a, b = load_recording(tmp_path / "a.npz"), load_recording(tmp_path / "b.npz")
+    assert np.array_equal(a.angles, b.angles) and np.array_equal(a.t, b.t) and a.meta == b.meta
+    assert (tmp_path / "a.npz").read_bytes() == (tmp_path / "b.npz").read_bytes()
+
+
+def test_config_override_inline_and_from_file(tmp_path):
+    cfg = tmp_path / "c.json"
+    cfg.write_text(json.dumps({"users_calibrated": True, "noise_std_deg": 0.0}))
+    assert (
+        main(
+            [
+                "simulate",
+                "--out",
+                str(tmp_path / "r.npz"),
+                "--reps",
+                "1",
+                "--config",
+                str(cfg),
+                "--quiet",
+            ]
+        )
+        == 0
+    )
+    rec = load_recording(tmp_path / "r.npz")
+    assert rec.meta["config"]["users_calibrated"] is True and rec.calibration.user == "sim-user-1"
+    assert (
+        main(
+            [
+                "simulate",
+                "--out",
+                str(tmp_path / "q.npz"),
+                "--reps",
+                "1",
+                "--config",
+                '{"transition_s": 0.3}',
+                "--quiet",
+            ]
+        )
+        == 0
+    )
+    assert load_recording(tmp_path / "q.npz").meta["config"]["transition_s"] == 0.3
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--users", "1,x"], "--users '1,x': expected comma-separated user ids"),
+        (["--users", "0"], "--users '0': expected user ids >= 1"),
+        (["--users", "2,2"], "a user id is repeated"),
+        (["--script", "nope"], "unknown script 'nope'; valid names: paper-test"),
+        (["--reps", "0"], "--reps 0: expected a whole number >= 1"),
+        (["--seed", "-3"], "--seed -3: expected a whole number >= 0"),
+        (["--config", '{"nois": 1}'], "--config: unknown SimConfig field(s) ['nois']"),
+        (["--config", "{bad"], "--config: not valid JSON"),
+        (["--config", "missing.json"], "--config missing.json: no such file"),
+        (
+            ["--config", '{"noise_std_deg": -1}'],
+            "SimConfig.noise_std_deg: expected a finite number >= 0",
+        ),
+    ],
+)
+def test_bad_input_exits_2_with_one_line(tmp_path, capsys, args, message):
+    out = tmp_path / "x.npz"
+    assert main(["simulate", "--out", str(out), *args]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1
+    assert not out.exists() and not list(tmp_path.iterdir())
+
+
+def test_needs_out_or_stats(capsys):
+    assert main(["simulate"]) == 2
+    assert "give --out FILE (and/or --stats)" in capsys.readouterr().err
+
+
+def test_out_folder_must_exist(tmp_path, capsys):
+    assert main(["simulate", "--out", str(tmp_path / "no" / "x.npz")]) == 2
+    assert "does not exist" in capsys.readouterr().err
+
+
+def test_stats_with_a_missing_data_file_exits_2(tmp_path, capsys):
+    assert main(["simulate", "--stats", "--data", str(tmp_path / "none.csv")]) == 2
+    assert "no such UC2017 file" in capsys.readouterr().err
+
+
+def test_stats_prints_the_fitted_versus_real_table(tmp_path, capsys):
+    assert main(["simulate", "--stats", "--json", str(tmp_path / "s.json")]) == 0
+    out = capsys.readouterr().out
+    assert (
+        "| channel | within real | within sim | ratio | between real | between sim | ratio |" in out
+    )
+    assert out.count("\n| ") >= 22 and "| little_dip |" in out
+    assert "figures within a factor of 1.5" in out
+    stats = json.loads((tmp_path / "s.json").read_text())["stats"]
+    assert len(stats["within_ratio"]) == 22
+    assert 0.8 < stats["louo_nearest_mean_accuracy"]["real"] < 0.95
+    assert stats["kurtosis"]["real"] > 3 and stats["kurtosis"]["sim"] > 3  # both heavy-tailed

@@ -1,0 +1,221 @@
+"""Recording files (.npz v1): exact round-trips and every bad-file case, named in the error."""
+
+from __future__ import annotations
+
+import json
+import zipfile
+
+import numpy as np
+import pytest
+from tests.support.glove_fixtures import assert_recordings_equal, recordings, simple_recording
+from hypothesis import HealthCheck, given, settings
+
+from glove.calibration import Calibration
+from glove.errors import RecordingError
+from glove.layout import N_SENSORS
+from glove.io.recording import FORMAT_NAME, NO_LABEL, Phase, Recording, load_recording
+from glove.sample import GloveSample
+
+# pickle.dumps({"t": [0.0]}) written out, so the project never imports pickle (DESIGN: no pickle anywhere).
+PICKLED_DICT = b"\x80\x04\x95\x14\x00\x00\x00\x00\x00\x00\x00}\x94\x8c\x01t\x94]\x94G\x00\x00\x00\x00\x00\x00\x00\x00as."
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(recordings())
+def test_save_then_load_is_exact(tmp_path, rec):
+    path = rec.save(tmp_path / "r")
+    assert path.name == "r.npz"
+    assert_recordings_equal(rec, load_recording(path))
+
+
+def test_arrays_are_read_only_copies():
+    angles = np.zeros((3, N_SENSORS))
+    rec = Recording(t=[0, 1, 2], angles=angles, button=[0, 1, 0])
+    angles[0, 0] = 5
+    assert rec.angles[0, 0] == 0
+    with pytest.raises(ValueError):
+        rec.angles[0, 0] = 1
+    assert rec.button.dtype == bool and rec.label.tolist() == [NO_LABEL] * 3
+
+
+def test_from_samples_builds_labels_and_class_names():
+    samples = [GloveSample(0.015 * i, np.full(N_SENSORS, float(i)), i == 1) for i in range(4)]
+    rec = Recording.from_samples(samples, labels=["a", None, "b", "a"], user=2)
+    assert rec.class_names == ("a", "b")
+    assert [rec.label_of(i) for i in range(4)] == ["a", None, "b", "a"]
+    assert rec.user.tolist() == [2] * 4 and rec.button.tolist() == [False, True, False, False]
+    assert list(rec.samples()) == samples
+
+
+def test_concatenate_restarts_time_and_merges_classes():
+    a, b = simple_recording(20, seed=1), simple_recording(10, seed=2)
+    b = Recording(t=b.t + 5, angles=b.angles, button=b.button, label=np.full(10, 0), class_names=("open",))
+    c = Recording.concatenate([a, b])
+    assert len(c) == 30 and c.class_names == ("fist", "open")
+    assert c.t[20] == pytest.approx(a.t[-1] + a.period_s)
+    assert {c.label_of(i) for i in range(20, 30)} == {"open"}
+    assert c.raw is None  # b has no raw bytes
+
+
+def test_select_keeps_the_header():
+    rec = simple_recording(40)
+    sub = rec.select(rec.label == 0)
+    assert len(sub) == int(np.sum(rec.label == 0)) and sub.class_names == rec.class_names
+    assert sub.calibration == rec.calibration and sub.meta == rec.meta
+
+
+def test_has_truth():
+    assert simple_recording(10).has_truth
+    assert not Recording(t=[0.0], angles=np.zeros((1, N_SENSORS)), button=[False]).has_truth
+
+
+@pytest.mark.parametrize(("kw", "msg"), [
+    ({"angles": np.zeros((2, 21))}, r"angles must have shape \(2, 22\), got \(2, 21\)"),
+    ({"t": [1.0, 0.5]}, r"t must not decrease, but t\[1\]=0.5 < t\[0\]=1.0"),
+    ({"t": [0.0, np.nan]}, r"t\[1\] is not finite"),
+    ({"label": [0, 5]}, r"label\[1\]=5 is not -1 or an index into the 1 class names"),
+    ({"phase": [1, 9]}, r"phase\[1\]=9 is not one of \[0, 1, 2, 3\]"),
+    ({"period_s": 0.0}, r"period_s must be a positive number of seconds, got 0.0"),
+    ({"raw": np.zeros((2, N_SENSORS), np.int64)}, r"raw must be uint8 of shape \(2, 22\), got int64"),
+    ({"meta": {"x": object()}}, r"meta must be JSON-serialisable"),
+])
+def test_invalid_recordings_are_refused_with_the_field_named(kw, msg):
+    base = {"t": [0.0, 0.015], "angles": np.zeros((2, N_SENSORS)), "button": [0, 0], "class_names": ("a",)}
+    with pytest.raises(RecordingError, match=msg):
+        Recording(**{**base, **kw})
+
+
+def test_nan_angle_names_sample_and_channel():
+    angles = np.zeros((3, N_SENSORS))
+    angles[2, 7] = np.nan
+    with pytest.raises(RecordingError, match=r"angles\[2, 7\] is not finite \(sample 2, channel 7\)"):
+        Recording(t=[0, 1, 2], angles=angles, button=[0, 0, 0])
+
+
+# ------------------------------------------------------------------------------------ bad files
+def _arrays(rec: Recording) -> dict:
+    return {
+        "header": np.frombuffer(json.dumps(rec.header()).encode(), np.uint8), "t": rec.t, "angles": rec.angles,
+        "button": rec.button, "label": rec.label, "phase": rec.phase, "user": rec.user,
+    }
+
+
+def _write(path, **arrays):
+    with open(path, "wb") as f:
+        np.savez(f, **arrays)
+    return path
+
+
+def _header(**changes):
+    h = simple_recording(5).header()
+    h.update(changes)
+    return np.frombuffer(json.dumps(h).encode(), np.uint8)
+
+
+def _bad_files(tmp_path):
+    rec = simple_recording(5)
+    ok = _arrays(rec)
+    nan = rec.angles.copy()
+    nan[3, 4] = np.nan
+    good = tmp_path / "good.npz"
+    rec.save(good)
+    data = good.read_bytes()
+    return {
+        "missing array": (_write(tmp_path / "m.npz", **{k: v for k, v in ok.items() if k != "label"}),
+                          r"m\.npz: missing array\(s\) label; not a glove-teleop-recording file\?"),
+        "wrong shape": (_write(tmp_path / "s.npz", **{**ok, "angles": rec.angles[:, :21]}),
+                        r"s\.npz: array 'angles' must have shape \(5, 22\), got \(5, 21\)"),
+        "wrong length": (_write(tmp_path / "l.npz", **{**ok, "button": rec.button[:4]}),
+                         r"l\.npz: array 'button' must have shape \(5,\), got \(4,\)"),
+        "nan": (_write(tmp_path / "n.npz", **{**ok, "angles": nan}),
+                r"n\.npz: angles\[3, 4\] is not finite \(sample 3, channel 4\)"),
+        "unknown version": (_write(tmp_path / "v.npz", **{**ok, "header": _header(version=2)}),
+                            r"v\.npz: unknown recording version 2; this build reads version 1"),
+        "other format": (_write(tmp_path / "f.npz", **{**ok, "header": _header(format="other")}),
+                         rf"f\.npz: header format is 'other', expected '{FORMAT_NAME}'"),
+        "header not json": (_write(tmp_path / "h.npz", **{**ok, "header": np.frombuffer(b"{nope", np.uint8)}),
+                            r"h\.npz: header is not UTF-8 JSON"),
+        "class names not a list": (_write(tmp_path / "c.npz", **{**ok, "header": _header(class_names="ab")}),
+                                   r"c\.npz: header class_names must be a list of strings, got 'ab'"),
+        "bad calibration": (_write(tmp_path / "k.npz", **{**ok, "header": _header(calibration={"gain_deg_per_count": [1]})}),
+                            r"k\.npz: header calibration: missing field\(s\) offset_deg"),
+        "float labels": (_write(tmp_path / "d.npz", **{**ok, "label": rec.label.astype(np.float64)}),
+                         r"d\.npz: array 'label' has dtype float64, expected a i-kind array"),
+        "pickled payload": (_write(tmp_path / "p.npz", **{**ok, "meta": np.array([{"a": 1}], dtype=object)}),
+                            r"p\.npz: holds a pickled \(object\) payload, which is refused"),
+        "truncated": (_bytes(tmp_path / "t.npz", data[: len(data) // 2]), r"t\.npz: not a readable \.npz recording"),
+        "not a zip": (_bytes(tmp_path / "z.npz", b"hello, not a zip\n"), r"z\.npz: not a readable \.npz recording \(not a zip archive\)"),
+        "empty file": (_bytes(tmp_path / "e.npz", b""), r"e\.npz: not a readable \.npz recording \(an empty file\)"),
+        "pickle file": (_bytes(tmp_path / "pk.npz", PICKLED_DICT),
+                        r"pk\.npz: not a readable \.npz recording \(a pickle, which is refused\)"),
+    }
+
+
+def _bytes(path, data):
+    path.write_bytes(data)
+    return path
+
+
+CASES = ["missing array", "wrong shape", "wrong length", "nan", "unknown version", "other format",
+         "header not json", "class names not a list", "bad calibration", "float labels", "pickled payload",
+         "truncated", "not a zip", "empty file", "pickle file"]
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_bad_file_is_refused_with_a_message_and_left_untouched(tmp_path, case):
+    path, msg = _bad_files(tmp_path)[case]
+    before = path.read_bytes()
+    with pytest.raises(RecordingError, match=msg):
+        load_recording(path)
+    assert path.read_bytes() == before
+
+
+def test_missing_file_and_folders(tmp_path):
+    with pytest.raises(RecordingError, match=r"nope\.npz: no such recording file"):
+        load_recording(tmp_path / "nope.npz")
+    with pytest.raises(RecordingError, match=r"is a folder, expected a recording file \(\.npz\)"):
+        load_recording(tmp_path)
+    (tmp_path / "r.npz.partial").mkdir()
+    with pytest.raises(RecordingError, match=r"side folder of an interrupted recording; recover it with `glove-teleop info"):
+        load_recording(tmp_path / "r.npz.partial")
+
+
+def test_a_pickle_inside_a_zip_with_the_right_names_is_refused(tmp_path):
+    path = tmp_path / "evil.npz"
+    ok = _arrays(simple_recording(3))
+    _write(path, **{**ok, "t": np.array([0.0, "x", None], dtype=object)})
+    assert "t.npy" in zipfile.ZipFile(path).namelist()
+    with pytest.raises(RecordingError, match="pickled"):
+        load_recording(path)
+
+
+def test_save_is_atomic_an_error_midway_keeps_the_old_file(tmp_path, monkeypatch):
+    path = simple_recording(5, seed=1).save(tmp_path / "r.npz")
+    before = path.read_bytes()
+
+    def boom(*a, **k):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(np, "savez_compressed", boom)
+    with pytest.raises(OSError, match="disk full"):
+        simple_recording(8, seed=2).save(path)
+    assert path.read_bytes() == before
+    assert [p.name for p in tmp_path.iterdir()] == ["r.npz"]
+
+
+def test_save_into_a_missing_folder_is_a_recording_error(tmp_path):
+    with pytest.raises(RecordingError, match=r"folder .*no-such does not exist"):
+        simple_recording(3).save(tmp_path / "no-such" / "r.npz")
+
+
+def test_empty_recording_round_trips(tmp_path):
+    rec = Recording(t=[], angles=np.zeros((0, N_SENSORS)), button=[])
+    back = load_recording(rec.save(tmp_path / "e.npz"))
+    assert len(back) == 0 and back.duration_s == 0.0
+
+
+def test_phase_values_and_calibration_survive(tmp_path):
+    rec = simple_recording(30)
+    back = load_recording(rec.save(tmp_path / "x.npz"))
+    assert set(back.phase.tolist()) == {Phase.HOLD, Phase.TRANSITION}
+    assert back.calibration == Calibration.default()

@@ -1,0 +1,153 @@
+"""Chunked recording writer: final atomic file, and recovery of an interrupted recording."""
+
+from __future__ import annotations
+
+import json
+import shutil
+
+import numpy as np
+import pytest
+from tests.support.glove_fixtures import assert_recordings_equal, simple_recording
+
+from glove.errors import RecordingError
+from glove.io.recording import Phase, load_recording
+from glove.io.recording_writer import RecordingWriter, partial_dir, recover_recording
+
+
+def _fill(w: RecordingWriter, rec, n=None):
+    for i, s in enumerate(rec.samples()):
+        if n is not None and i >= n:
+            break
+        w.append(s, raw=rec.raw[i], label=rec.label_of(i), phase=int(rec.phase[i]), user=int(rec.user[i]))
+
+
+def test_writer_output_equals_the_recording_it_was_fed(tmp_path):
+    rec = simple_recording(95)
+    with RecordingWriter(tmp_path / "r.npz", calibration=rec.calibration, source="test", meta={"seed": 0},
+                         class_names=rec.class_names, chunk_samples=10) as w:
+        _fill(w, rec)
+        assert len(list(partial_dir(w.path).glob("chunk-*.npz"))) == 9
+    assert not partial_dir(tmp_path / "r.npz").exists()
+    assert_recordings_equal(rec, load_recording(tmp_path / "r.npz"))
+
+
+def test_drop_counters_and_new_class_names_reach_the_final_file(tmp_path):
+    rec = simple_recording(12)
+    w = RecordingWriter(tmp_path / "r", chunk_samples=5)
+    _fill(w, rec)
+    w.set_dropped(17, 2)
+    path = w.close()
+    assert path.name == "r.npz" and w.close() == path  # idempotent
+    back = load_recording(path)
+    assert (back.dropped_bytes, back.dropped_records) == (17, 2)
+    assert back.class_names == ("fist", "open") and back.label_of(0) == "fist"
+
+
+def test_an_interrupted_recording_is_recovered_up_to_the_last_chunk(tmp_path):
+    rec = simple_recording(57)
+    w = RecordingWriter(tmp_path / "r.npz", calibration=rec.calibration, source="test", chunk_samples=10,
+                        class_names=rec.class_names, meta={"seed": 0})
+    _fill(w, rec)
+    w.set_dropped(3, 1)
+    w.flush()
+    # the process dies here: no close(); a stray temp file from a chunk write in progress
+    (w.partial / ".chunk-000006.npz.123.tmp").write_bytes(b"half a chunk")
+    got = recover_recording(tmp_path / "r.npz", save_to=tmp_path / "recovered.npz")
+    assert len(got) == 57 and np.array_equal(got.angles, rec.angles) and np.array_equal(got.raw, rec.raw)
+    assert (got.dropped_bytes, got.dropped_records) == (3, 1)
+    assert load_recording(tmp_path / "recovered.npz").header() == got.header()
+
+
+def test_unflushed_samples_are_the_only_loss(tmp_path):
+    rec = simple_recording(25)
+    w = RecordingWriter(tmp_path / "r.npz", chunk_samples=10)
+    _fill(w, rec)  # 20 flushed, 5 in memory
+    got = recover_recording(w.partial)
+    assert len(got) == 20 and np.array_equal(got.t, rec.t[:20])
+
+
+def test_a_damaged_chunk_ends_recovery_and_is_reported_in_meta(tmp_path):
+    rec = simple_recording(30)
+    w = RecordingWriter(tmp_path / "r.npz", chunk_samples=10)
+    _fill(w, rec)
+    (w.partial / "chunk-000001.npz").write_bytes(b"garbage")
+    got = recover_recording(w.partial)
+    assert len(got) == 10
+    assert got.meta["recovery"]["chunks_read"] == 1 and got.meta["recovery"]["chunks_found"] == 3
+    assert got.meta["recovery"]["stopped_at"].startswith("chunk-000001.npz")
+
+
+def test_writer_refuses_to_clobber(tmp_path):
+    simple_recording(3).save(tmp_path / "r.npz")
+    with pytest.raises(RecordingError, match=r"r\.npz exists; choose another name"):
+        RecordingWriter(tmp_path / "r.npz")
+    (tmp_path / "q.npz.partial").mkdir()
+    with pytest.raises(RecordingError, match=r"q\.npz\.partial exists: an interrupted recording is there; recover it"):
+        RecordingWriter(tmp_path / "q.npz")
+    with pytest.raises(RecordingError, match=r"folder .*missing does not exist"):
+        RecordingWriter(tmp_path / "missing" / "r.npz")
+
+
+def test_overwrite_replaces_only_at_close(tmp_path):
+    old = simple_recording(3, seed=1)
+    old.save(tmp_path / "r.npz")
+    before = (tmp_path / "r.npz").read_bytes()
+    w = RecordingWriter(tmp_path / "r.npz", overwrite=True, chunk_samples=2)
+    _fill(w, simple_recording(6, seed=2))
+    assert (tmp_path / "r.npz").read_bytes() == before  # untouched until close
+    w.close()
+    assert len(load_recording(tmp_path / "r.npz")) == 6
+
+
+def test_append_validation(tmp_path):
+    rec = simple_recording(3)
+    w = RecordingWriter(tmp_path / "r.npz")
+    s0, s1, s2 = rec.samples()
+    w.append(s1, raw=rec.raw[1])
+    with pytest.raises(RecordingError, match=r"sample 1 lacks raw bytes but the first sample did"):
+        w.append(s2)
+    with pytest.raises(RecordingError, match=r"sample 1: t=0.0 is before the previous 0.015"):
+        w.append(s0, raw=rec.raw[0])
+    with pytest.raises(RecordingError, match=r"sample 1: raw must be uint8 \(22,\)"):
+        w.append(s2, raw=np.zeros(22, np.int64))
+    with pytest.raises(RecordingError, match="append expects a GloveSample, got tuple"):
+        w.append((0.0, np.zeros(22)))
+    w.close()
+    with pytest.raises(RecordingError, match="writer is closed"):
+        w.append(s2, raw=rec.raw[2])
+
+
+def test_context_manager_closes_on_an_exception(tmp_path):
+    rec = simple_recording(7)
+    with pytest.raises(KeyboardInterrupt), RecordingWriter(tmp_path / "r.npz", chunk_samples=100) as w:
+        _fill(w, rec)
+        raise KeyboardInterrupt
+    assert len(load_recording(tmp_path / "r.npz")) == 7 and not w.partial.exists()
+
+
+def test_recover_errors(tmp_path):
+    with pytest.raises(RecordingError, match=r"no such partial-recording folder"):
+        recover_recording(tmp_path / "none.npz")
+    (tmp_path / "x.npz.partial").mkdir()
+    with pytest.raises(RecordingError, match=r"no header\.json; not a partial recording folder"):
+        recover_recording(tmp_path / "x.npz.partial")
+    (tmp_path / "x.npz.partial" / "header.json").write_text(json.dumps({"format": "x"}))
+    with pytest.raises(RecordingError, match=r"not a glove-teleop-recording version 1 header"):
+        recover_recording(tmp_path / "x.npz.partial")
+    shutil.rmtree(tmp_path / "x.npz.partial")
+
+
+def test_phase_and_user_defaults(tmp_path):
+    rec = simple_recording(4)
+    with RecordingWriter(tmp_path / "r.npz", user=9) as w:
+        for s in rec.samples():
+            w.append(s)
+    back = load_recording(tmp_path / "r.npz")
+    assert back.user.tolist() == [9] * 4 and set(back.phase.tolist()) == {Phase.UNKNOWN} and back.raw is None
+
+
+def test_discard_removes_the_side_folder_and_writes_nothing(tmp_path):
+    w = RecordingWriter(tmp_path / "r.npz", chunk_samples=2)
+    _fill(w, simple_recording(5))
+    w.discard()
+    assert list(tmp_path.iterdir()) == [] and w.closed

@@ -1,0 +1,63 @@
+"""A scripted pick and place: suction lifts box_medium and leaves it on the tray."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from teleop.sim.cell import Cell
+from teleop.commands.script import parse_command_script
+from teleop.control.script_runner import run_script
+
+# box_medium sits under the tool at home (its top 0.201 m below the cup); the tray is 0.30 m to the
+# left (+y) and 0.122 m nearer the robot (-x). At 0.10 m/s with 0.2 m/s² ramps, a jog held T >= 0.5 s
+# travels 0.10 * T.
+PICK_AND_PLACE = (
+    "Z- 2.01; STOP 0.6; VACUUM_ON 0; Z+ 1.5; Y+ 3.0; X- 1.22; Z- 1.38; STOP 0.6; VACUUM_OFF 0; "
+    "Z+ 0.5; STOP 0.8"
+)
+
+
+@pytest.fixture(scope="module")
+def picked():
+    cell = Cell()
+    run = run_script(parse_command_script(PICK_AND_PLACE), cell=cell)
+    return cell, run
+
+
+def test_the_box_ends_on_the_tray_within_a_centimetre(picked):
+    cell, run = picked
+    box = np.array(run.boxes_final["box_medium"][0])
+    tray = cell.tray_position()
+    assert np.linalg.norm(box[:2] - tray[:2]) < 0.01
+    half_h = cell.model.geom("box_medium_geom").size[2]
+    assert box[2] - half_h == pytest.approx(0.26, abs=2e-3)  # resting on the tray floor
+    assert run.attached[-1] is None
+
+
+def test_the_box_is_held_from_vacuum_on_to_vacuum_off(picked):
+    _, run = picked
+    held = [a == "box_medium" for a in run.attached]
+    first, last = held.index(True), len(held) - 1 - held[::-1].index(True)
+    assert all(held[first : last + 1])
+    assert run.t_s[first] == pytest.approx(2.61 + 0.01, abs=0.011)
+    assert run.t_s[last] == pytest.approx(2.61 + 1.5 + 3.0 + 1.22 + 1.38 + 0.6, abs=0.011)
+
+
+def test_no_jump_when_the_weld_switches_on(picked):
+    _, run = picked
+    held = [a is not None for a in run.attached]
+    k = held.index(True)
+    jump = np.linalg.norm(run.box_pos_m["box_medium"][k] - run.box_pos_m["box_medium"][k - 1])
+    assert jump < 1e-3
+
+
+def test_the_other_boxes_stay_where_they_were(picked):
+    cell, run = picked
+    for name in ("box_small", "box_large"):
+        np.testing.assert_allclose(run.box_pos_m[name][-1], run.box_pos_m[name][0], atol=1e-3)
+
+
+def test_the_tcp_never_exceeds_the_jog_speed(picked):
+    _, run = picked
+    assert run.tcp_speed_mps.max() < 0.10 * 1.02
