@@ -1,6 +1,8 @@
 """The glove stage: sensor layout, samples, calibration, recordings and glove sources."""
 
 from glove.calibration import Calibration
+from glove.cyberglove.driver import CyberGloveII
+from glove.datasets.uc2017 import UC2017Data, load_uc2017
 from glove.errors import (
     CalibrationError,
     DatasetError,
@@ -10,19 +12,17 @@ from glove.errors import (
     RecordingError,
     SerialGloveError,
 )
-from glove.layout import CHANNEL_NAMES, CHANNELS, N_SENSORS, SAMPLE_PERIOD_S, Channel
-from glove.io.recording import NO_LABEL, Phase, Recording, load_recording
-from glove.sample import GloveSample
-from glove.source import GloveSource, SourceClosedError
-from glove.datasets.uc2017 import UC2017Data, load_uc2017
 from glove.io.csv_io import load_csv, save_csv
-from glove.cyberglove.driver import CyberGloveII
+from glove.io.recording import NO_LABEL, Phase, Recording, load_recording
 from glove.io.recording_writer import RecordingWriter, recover_recording
 from glove.io.replay import ReplaySource
+from glove.layout import CHANNEL_NAMES, CHANNELS, N_SENSORS, SAMPLE_PERIOD_S, Channel
+from glove.sample import GloveSample
 from glove.sim.handshapes import PAPER_GESTURES, TEST4_GESTURES, HandShape, load_library
 from glove.sim.scripts import Script, Step, script_by_name
 from glove.sim.simulated import SimConfig, SimulatedGlove, make_users, simulate, simulate_session
 from glove.sim.synthetic_user import SyntheticUser
+from glove.source import GloveSource, SourceClosedError
 
 __all__ = [
     "CHANNELS",

@@ -26,9 +26,13 @@ def _vector(name: str, values: object) -> np.ndarray:
     try:
         arr = np.array(values, dtype=np.float64)
     except (TypeError, ValueError) as exc:
-        raise CalibrationError(f"calibration {name}: expected {N_SENSORS} numbers ({exc})") from None
+        raise CalibrationError(
+            f"calibration {name}: expected {N_SENSORS} numbers ({exc})"
+        ) from None
     if arr.shape != (N_SENSORS,):
-        raise CalibrationError(f"calibration {name}: expected {N_SENSORS} values, got shape {arr.shape}")
+        raise CalibrationError(
+            f"calibration {name}: expected {N_SENSORS} values, got shape {arr.shape}"
+        )
     if not np.all(np.isfinite(arr)):
         bad = int(np.flatnonzero(~np.isfinite(arr))[0])
         raise CalibrationError(f"calibration {name}[{bad}] is {arr[bad]}; values must be finite")
@@ -55,7 +59,9 @@ class Calibration:
         offset = _vector("offset_deg", self.offset_deg)
         if np.any(gain == 0):
             bad = int(np.flatnonzero(gain == 0)[0])
-            raise CalibrationError(f"calibration gain_deg_per_count[{bad}] is 0; expected a non-zero gain")
+            raise CalibrationError(
+                f"calibration gain_deg_per_count[{bad}] is 0; expected a non-zero gain"
+            )
         object.__setattr__(self, "gain_deg_per_count", gain)
         object.__setattr__(self, "offset_deg", offset)
         object.__setattr__(self, "user", str(self.user))
@@ -70,14 +76,18 @@ class Calibration:
         """Raw counts (..., 22) → angles (..., 22) [deg], float64."""
         raw = np.asarray(raw, dtype=np.float64)
         if raw.shape[-1:] != (N_SENSORS,):
-            raise CalibrationError(f"expected raw values with last axis {N_SENSORS}, got shape {raw.shape}")
+            raise CalibrationError(
+                f"expected raw values with last axis {N_SENSORS}, got shape {raw.shape}"
+            )
         return raw * self.gain_deg_per_count + self.offset_deg
 
     def to_raw(self, angles_deg: np.ndarray) -> np.ndarray:
         """Angles (..., 22) [deg] → raw bytes (..., 22) uint8, rounded and clipped to 1–255."""
         angles_deg = np.asarray(angles_deg, dtype=np.float64)
         if angles_deg.shape[-1:] != (N_SENSORS,):
-            raise CalibrationError(f"expected angles with last axis {N_SENSORS}, got shape {angles_deg.shape}")
+            raise CalibrationError(
+                f"expected angles with last axis {N_SENSORS}, got shape {angles_deg.shape}"
+            )
         raw = np.rint((angles_deg - self.offset_deg) / self.gain_deg_per_count)
         return np.clip(raw, RAW_MIN, RAW_MAX).astype(np.uint8)
 

@@ -86,4 +86,6 @@ def channel_index(name: str) -> int:
     try:
         return CHANNEL_NAMES.index(name)
     except ValueError:
-        raise KeyError(f"unknown glove channel {name!r}; valid names: {', '.join(CHANNEL_NAMES)}") from None
+        raise KeyError(
+            f"unknown glove channel {name!r}; valid names: {', '.join(CHANNEL_NAMES)}"
+        ) from None

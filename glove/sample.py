@@ -30,7 +30,9 @@ class GloveSample:
             raise GloveValueError(f"expected {N_SENSORS} angles, got shape {angles.shape}")
         if not np.all(np.isfinite(angles)):
             bad = int(np.flatnonzero(~np.isfinite(angles))[0])
-            raise GloveValueError(f"angle {bad} is not finite ({float(angles[bad])!r}); expected degrees")
+            raise GloveValueError(
+                f"angle {bad} is not finite ({float(angles[bad])!r}); expected degrees"
+            )
         t = float(self.t)
         if not np.isfinite(t):
             raise GloveValueError(f"sample time must be finite, got {self.t!r}")

@@ -35,7 +35,9 @@ class GloveSource(abc.ABC):
 
     def __next__(self) -> GloveSample:
         if self._closed:
-            raise SourceClosedError(f"{type(self).__name__} is closed; open a new source to read again")
+            raise SourceClosedError(
+                f"{type(self).__name__} is closed; open a new source to read again"
+            )
         return self._next_sample()
 
     @abc.abstractmethod

@@ -25,7 +25,12 @@ GOLDEN_DIR = Path(__file__).resolve().parents[1] / "tests" / "golden"
 CASES: dict[str, tuple[str, str, float, float]] = {
     "translations": ("X+ 0.6; Y- 0.6; Z- 0.6; X- 0.6; STOP 0.6", "hold", 0.10, 0.5),
     "rotations": ("RZ+ 0.6; RX- 0.5; RY- 0.5; STOP 0.8", "hold", 0.10, 0.5),
-    "save_return": ("Y+ 0.6; STOP 0.6; SAVE_POSE 0; X- 0.7; Z+ 0.5; RZ- 0.4; STOP 0.6; RETURN_TO_POSE 2.0; STOP 0.3", "hold", 0.10, 0.5),
+    "save_return": (
+        "Y+ 0.6; STOP 0.6; SAVE_POSE 0; X- 0.7; Z+ 0.5; RZ- 0.4; STOP 0.6; RETURN_TO_POSE 2.0; STOP 0.3",
+        "hold",
+        0.10,
+        0.5,
+    ),
     "latched": ("Z+ 0.1; NONE 0.9; Y- 0.1; NONE 0.7; STOP 0.7", "latched", 0.10, 0.5),
     "fence": ("X- 3.6; STOP 0.5", "hold", 0.15, 0.5),
     "pick_and_place": (
@@ -47,8 +52,12 @@ def build(name: str) -> Trajectory:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--check", action="store_true", help="compare with the stored files, write nothing")
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument(
+        "--check", action="store_true", help="compare with the stored files, write nothing"
+    )
     args = ap.parse_args(argv)
     GOLDEN_DIR.mkdir(parents=True, exist_ok=True)
     bad = 0
@@ -65,7 +74,9 @@ def main(argv: list[str] | None = None) -> int:
             bad += bool(diffs)
         else:
             traj.save(path)
-            print(f"{name}: wrote {path} ({len(traj.t_s)} rows, statuses {sorted(set(traj.status))})")
+            print(
+                f"{name}: wrote {path} ({len(traj.t_s)} rows, statuses {sorted(set(traj.status))})"
+            )
     stale = sorted(p.name for p in GOLDEN_DIR.glob("*.npz") if p.stem not in CASES)
     if stale:
         print(f"files with no case (delete them): {', '.join(stale)}")

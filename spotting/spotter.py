@@ -23,15 +23,15 @@ from pathlib import Path
 import numpy as np
 
 from glove.atomic import atomic_write
-from glove.layout import N_SENSORS
 from glove.io.recording import Recording
+from glove.layout import N_SENSORS
 from glove.sample import GloveSample
+from spotting.config import SpotterConfig
 from spotting.errors import ModelFileError, SpottingError
 from spotting.features import FeatureExtractor, Scaler
 from spotting.min_active import MinActiveFilter
 from spotting.mlp import MLP
 from spotting.spot import Spot
-from spotting.config import SpotterConfig
 
 MODEL_FORMAT = "glove-teleop-spotter"
 MODEL_VERSION = 1

@@ -7,8 +7,8 @@ command line's ``--help`` stay fast.
 
 from importlib import import_module
 
-from teleop.commands.script import ScriptEntry, format_command_script, parse_command_script
 from teleop.commands.command import Command, CommandMap
+from teleop.commands.script import ScriptEntry, format_command_script, parse_command_script
 from teleop.errors import CommandError, ModelError, TeleopError
 
 _LAZY = {

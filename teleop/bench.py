@@ -82,8 +82,14 @@ def bench_parser(reps: int) -> BenchResult:
         assert got == n, f"parser returned {got} of {n} records"
 
     secs = _timed(run, reps)
-    return _result("serial record parser", "records/s", [n / s for s in secs], 100_000.0, "higher",
-                   f"{n} records in 64-byte chunks; the glove sends 66.7 records/s")
+    return _result(
+        "serial record parser",
+        "records/s",
+        [n / s for s in secs],
+        100_000.0,
+        "higher",
+        f"{n} records in 64-byte chunks; the glove sends 66.7 records/s",
+    )
 
 
 def bench_simulate(reps: int) -> BenchResult:
@@ -93,8 +99,14 @@ def bench_simulate(reps: int) -> BenchResult:
     user = population([1], seed=SEED)[0]
     script = paper_test_sequence(100)
     secs = _timed(lambda: simulate_session(script, user, seed=SEED), reps)
-    return _result("simulate the paper's 100-repetition test sequence, one user", "s", secs, 5.0, "lower",
-                   "glove.sim.simulated.simulate_session(paper_test_sequence(100)) (issue 3: under 5 s)")
+    return _result(
+        "simulate the paper's 100-repetition test sequence, one user",
+        "s",
+        secs,
+        5.0,
+        "lower",
+        "glove.sim.simulated.simulate_session(paper_test_sequence(100)) (issue 3: under 5 s)",
+    )
 
 
 def _small_spotter():
@@ -104,8 +116,11 @@ def _small_spotter():
     from spotting import SpotterConfig, train_spotter
 
     user = population([1], seed=SEED)[0]
-    train = simulate_session(training_demonstrations(PAPER_GESTURES, reps=5, rng=np.random.default_rng(SEED)),
-                             user, seed=SEED)
+    train = simulate_session(
+        training_demonstrations(PAPER_GESTURES, reps=5, rng=np.random.default_rng(SEED)),
+        user,
+        seed=SEED,
+    )
     test = simulate_session(paper_test_sequence(5), user, seed=SEED + 1)
     spotter, _ = train_spotter([train], SpotterConfig.ours(epochs=150))
     return spotter, test
@@ -121,9 +136,15 @@ def bench_spotter_push(reps: int, spotter_and_test=None) -> BenchResult:
         for s in samples:
             spotter.push(s)
         per_rep.append((time.perf_counter() - t0) / len(samples) * 1e6)
-    return _result("Spotter.push, one sample (both nets + filter)", "us", per_rep, 100.0, "lower",
-                   f"mean per sample over {len(samples)} samples of a simulated stream, median of runs; "
-                   "the glove's budget is 15 000 us")
+    return _result(
+        "Spotter.push, one sample (both nets + filter)",
+        "us",
+        per_rep,
+        100.0,
+        "lower",
+        f"mean per sample over {len(samples)} samples of a simulated stream, median of runs; "
+        "the glove's budget is 15 000 us",
+    )
 
 
 def bench_trainers(reps: int) -> list[BenchResult]:
@@ -151,18 +172,29 @@ def bench_trainers(reps: int) -> list[BenchResult]:
     return [
         _result("train: backprop with momentum (the paper's)", "s", bp_s, None, "lower", note),
         _result("train: iRprop+ (ours)", "s", fast_s, None, "lower", note),
-        _result("train: final loss ratio iRprop+ / backprop", "ratio",
-                [f / b for f, b in zip(fast_loss, bp_loss, strict=True)], 1.0, "lower",
-                "the fast trainer must reach the same or a lower loss"),
-        _result("train: speed-up iRprop+ over backprop", "x",
-                [b / f for f, b in zip(fast_s, bp_s, strict=True)], 5.0, "higher", note),
+        _result(
+            "train: final loss ratio iRprop+ / backprop",
+            "ratio",
+            [f / b for f, b in zip(fast_loss, bp_loss, strict=True)],
+            1.0,
+            "lower",
+            "the fast trainer must reach the same or a lower loss",
+        ),
+        _result(
+            "train: speed-up iRprop+ over backprop",
+            "x",
+            [b / f for f, b in zip(fast_s, bp_s, strict=True)],
+            5.0,
+            "higher",
+            note,
+        ),
     ]
 
 
 def bench_control_tick(reps: int) -> list[BenchResult]:
-    from teleop.sim.cell import Cell
     from teleop.commands.command import Command
     from teleop.control.jogging import JogController
+    from teleop.sim.cell import Cell
 
     ticks = 300
     medians = []
@@ -177,17 +209,31 @@ def bench_control_tick(reps: int) -> list[BenchResult]:
             cell.step(5)
             per_tick.append(time.perf_counter() - t0)
         medians.append(statistics.median(per_tick) * 1e3)
-    tick = _result("control tick: mink IK + 5 physics steps", "ms", medians, 10.0, "lower",
-                   f"median over {ticks} ticks of X+/Z- jogging; 10 ms is the 100 Hz budget")
+    tick = _result(
+        "control tick: mink IK + 5 physics steps",
+        "ms",
+        medians,
+        10.0,
+        "lower",
+        f"median over {ticks} ticks of X+/Z- jogging; 10 ms is the 100 Hz budget",
+    )
 
     from teleop.commands.script import parse_command_script
     from teleop.control.script_runner import run_script
 
-    entries = parse_command_script("X+ 2; RZ+ 1; Z- 2; Y- 2; SAVE_POSE 0; X- 1; RETURN_TO_POSE 1.5; STOP 0.5")
+    entries = parse_command_script(
+        "X+ 2; RZ+ 1; Z- 2; Y- 2; SAVE_POSE 0; X- 1; RETURN_TO_POSE 1.5; STOP 0.5"
+    )
     secs = _timed(lambda: run_script(entries), max(1, reps // 2))
     sim_s = 10.0
-    rt = _result("jog a 10 s command script, real-time factor", "x", [sim_s / s for s in secs], 1.0, "higher",
-                 "teleop.control.script_runner.run_script; simulated seconds per wall second")
+    rt = _result(
+        "jog a 10 s command script, real-time factor",
+        "x",
+        [sim_s / s for s in secs],
+        1.0,
+        "higher",
+        "teleop.control.script_runner.run_script; simulated seconds per wall second",
+    )
     return [tick, rt]
 
 
@@ -195,9 +241,9 @@ def bench_recorder(reps: int) -> BenchResult:
     import tempfile
     from pathlib import Path
 
-    from teleop.sim.cell import Cell
     from teleop.commands.command import Command
     from teleop.recording.recorder import Recorder
+    from teleop.sim.cell import Cell
 
     cell = Cell()
     pos, quat = cell.tcp_pose()
@@ -215,8 +261,14 @@ def bench_recorder(reps: int) -> BenchResult:
                     rec.log_bodies(t, cell.model, cell.data)
                     rec.log_command(t, Command.X_PLUS)
             secs.append(time.perf_counter() - t0)
-    return _result("Rerun recorder, 10 000 ticks (TCP + bodies + command) incl. close", "s", secs, 1.0, "lower",
-                   "teleop.recording.recorder.Recorder buffered with send_columns")
+    return _result(
+        "Rerun recorder, 10 000 ticks (TCP + bodies + command) incl. close",
+        "s",
+        secs,
+        1.0,
+        "lower",
+        "teleop.recording.recorder.Recorder buffered with send_columns",
+    )
 
 
 def bench_reproduce() -> BenchResult:
@@ -225,11 +277,19 @@ def bench_reproduce() -> BenchResult:
     t0 = time.perf_counter()
     run_experiments((1, 2, 3, 4), jobs=2)
     s = time.perf_counter() - t0
-    return _result("reproduce Tests 1-4 (paper and ours)", "s", [s], 120.0, "lower",
-                   "spotting.experiments.runner.run_experiments with the defaults of `glove-teleop reproduce`, 2 jobs")
+    return _result(
+        "reproduce Tests 1-4 (paper and ours)",
+        "s",
+        [s],
+        120.0,
+        "lower",
+        "spotting.experiments.runner.run_experiments with the defaults of `glove-teleop reproduce`, 2 jobs",
+    )
 
 
-def run_bench(quick: bool = False, progress: Callable[[str], None] | None = None) -> list[BenchResult]:
+def run_bench(
+    quick: bool = False, progress: Callable[[str], None] | None = None
+) -> list[BenchResult]:
     """Run every case; ``quick`` uses fewer repetitions and skips the full reproduction."""
     reps = 3 if quick else 7
     say = progress or (lambda _name: None)

@@ -57,8 +57,15 @@ class SessionConfig:
     def __post_init__(self) -> None:
         for name in ("control_period_s", "tail_s"):
             v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
-                raise SessionError(f"SessionConfig.{name}: expected a finite number of seconds > 0, got {v!r}")
+            if (
+                isinstance(v, bool)
+                or not isinstance(v, (int, float))
+                or not math.isfinite(v)
+                or v <= 0
+            ):
+                raise SessionError(
+                    f"SessionConfig.{name}: expected a finite number of seconds > 0, got {v!r}"
+                )
             object.__setattr__(self, name, float(v))
 
 
@@ -167,7 +174,9 @@ class Session:
         self._n_phys = n_phys
 
     def run(
-        self, duration_s: float | None = None, progress: Callable[[int, int | None], None] | None = None
+        self,
+        duration_s: float | None = None,
+        progress: Callable[[int, int | None], None] | None = None,
     ) -> SessionResult:
         """Run until the source ends, ``duration_s`` of session time, or KeyboardInterrupt.
 
@@ -177,7 +186,9 @@ class Session:
         """
         if duration_s is not None:
             if isinstance(duration_s, bool) or not math.isfinite(duration_s) or duration_s <= 0:
-                raise SessionError(f"Session.run: duration_s must be a finite number > 0, got {duration_s!r}")
+                raise SessionError(
+                    f"Session.run: duration_s must be a finite number > 0, got {duration_s!r}"
+                )
             duration_s = float(duration_s)
         wall0 = time.perf_counter()
         cfg = self.config

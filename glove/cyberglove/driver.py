@@ -58,7 +58,9 @@ def _positive(name: str, value: float) -> float:
     try:
         v = float(value)
     except (TypeError, ValueError):
-        raise GloveValueError(f"{name} must be a positive number of seconds, got {value!r}") from None
+        raise GloveValueError(
+            f"{name} must be a positive number of seconds, got {value!r}"
+        ) from None
     if not math.isfinite(v) or v <= 0:
         raise GloveValueError(f"{name} must be a positive number of seconds, got {value!r}")
     return v
@@ -96,14 +98,18 @@ class CyberGloveII(GloveSource):
         self.port = str(port)
         self.calibration = calibration if calibration is not None else Calibration.default()
         if not isinstance(self.calibration, Calibration):
-            raise GloveValueError(f"calibration must be a Calibration, got {type(calibration).__name__}")
+            raise GloveValueError(
+                f"calibration must be a Calibration, got {type(calibration).__name__}"
+            )
         period_s = _positive("period_s", period_s)
         self.timeout_s = _positive("timeout_s", timeout_s)
         w1, w2 = period_words(period_s, baudrate)
         self.period_s = w1 * w2 / baudrate
         self.baudrate = int(baudrate)
         if n_samples is not None and (int(n_samples) != n_samples or n_samples < 0):
-            raise GloveValueError(f"n_samples must be a non-negative integer or None, got {n_samples!r}")
+            raise GloveValueError(
+                f"n_samples must be a non-negative integer or None, got {n_samples!r}"
+            )
         self.n_samples = None if n_samples is None else int(n_samples)
         self.last_raw: np.ndarray | None = None
         self.last_status: int | None = None
@@ -133,8 +139,13 @@ class CyberGloveII(GloveSource):
     def _open(self) -> serial.SerialBase:
         try:
             return serial.serial_for_url(
-                self.port, baudrate=self.baudrate, bytesize=serial.EIGHTBITS, parity=serial.PARITY_NONE,
-                stopbits=serial.STOPBITS_ONE, timeout=min(0.01, self.timeout_s / 4), write_timeout=self.timeout_s,
+                self.port,
+                baudrate=self.baudrate,
+                bytesize=serial.EIGHTBITS,
+                parity=serial.PARITY_NONE,
+                stopbits=serial.STOPBITS_ONE,
+                timeout=min(0.01, self.timeout_s / 4),
+                write_timeout=self.timeout_s,
             )
         except (serial.SerialException, OSError, ValueError) as exc:
             raise SerialGloveError(
@@ -146,7 +157,9 @@ class CyberGloveII(GloveSource):
             self._ser.write(data)
             self._ser.flush()
         except (serial.SerialException, OSError) as exc:
-            raise SerialGloveError(f"serial port {self.port!r}: write failed ({exc}); cable pulled?") from None
+            raise SerialGloveError(
+                f"serial port {self.port!r}: write failed ({exc}); cable pulled?"
+            ) from None
 
     def _start(self) -> None:
         self._write(STOP)  # a stream left running by a previous program
@@ -169,10 +182,14 @@ class CyberGloveII(GloveSource):
                 raise self._no_records("the start-up poll (G)")
             for ev in events:
                 if isinstance(ev, ErrorReply):
-                    raise SerialGloveError(f"serial port {self.port!r}: {_ERROR_HELP.get(ev.code, ev.meaning)}")
+                    raise SerialGloveError(
+                        f"serial port {self.port!r}: {_ERROR_HELP.get(ev.code, ev.meaning)}"
+                    )
                 if ev.kind == "G":
                     self._check_plugged(ev)
-                    logger.info("CyberGlove II on %s answers; streaming at %.4f s", self.port, self.period_s)
+                    logger.info(
+                        "CyberGlove II on %s answers; streaming at %.4f s", self.port, self.period_s
+                    )
                     self._parser = RecordParser(status_byte=True)  # start-up residue is not a drop
                     self._write(STREAM)
                     self._last_wall = time.monotonic()

@@ -95,15 +95,21 @@ class CyberGloveEmulator:
     ) -> None:
         raw = default_raw() if raw is None else np.asarray(raw)
         if raw.ndim != 2 or raw.shape[1] != N_SENSORS or raw.shape[0] == 0:
-            raise GloveValueError(f"emulator raw: expected shape (N>=1, {N_SENSORS}), got {raw.shape}")
+            raise GloveValueError(
+                f"emulator raw: expected shape (N>=1, {N_SENSORS}), got {raw.shape}"
+            )
         if np.any(raw < 1) or np.any(raw > 255):
             raise GloveValueError("emulator raw: sensor bytes must be 1-255 (0 ends a record)")
         self.raw = raw.astype(np.uint8)
         self.buttons = (
-            np.zeros(len(self.raw), bool) if buttons is None else np.asarray(list(buttons), dtype=bool)
+            np.zeros(len(self.raw), bool)
+            if buttons is None
+            else np.asarray(list(buttons), dtype=bool)
         )
         if self.buttons.shape != (len(self.raw),):
-            raise GloveValueError(f"emulator buttons: expected {len(self.raw)} entries, got {self.buttons.shape}")
+            raise GloveValueError(
+                f"emulator buttons: expected {len(self.raw)} entries, got {self.buttons.shape}"
+            )
         self.realtime = bool(realtime)
         self.loop = bool(loop)
         self.garbage = dict(garbage or {})
@@ -152,7 +158,9 @@ class CyberGloveEmulator:
         os.set_blocking(master, False)
         self._master, self._slave = master, slave
         self.port = os.ttyname(slave)
-        self._thread = threading.Thread(target=self._serve, name=f"cyberglove-emulator {self.port}", daemon=True)
+        self._thread = threading.Thread(
+            target=self._serve, name=f"cyberglove-emulator {self.port}", daemon=True
+        )
         self._thread.start()
         logger.debug("emulator serving on %s", self.port)
         return self
@@ -215,7 +223,11 @@ class CyberGloveEmulator:
                             next_due = max(next_due + self.period_s, now - self.period_s)
                         timeout = max(0.0, min(timeout, next_due - time.monotonic()))
                     else:
-                        while self.streaming and self._pending_action is None and len(self._out) < _OUT_HIGH_WATER:
+                        while (
+                            self.streaming
+                            and self._pending_action is None
+                            and len(self._out) < _OUT_HIGH_WATER
+                        ):
                             self._produce()
                         if self.streaming:
                             timeout = 0.0 if len(self._out) < _OUT_HIGH_WATER else 0.02
@@ -277,7 +289,9 @@ class CyberGloveEmulator:
         if not self.status_byte:
             return None
         plugged = self.plugged and not (
-            k is not None and self.status_unplugged_after is not None and k >= self.status_unplugged_after
+            k is not None
+            and self.status_unplugged_after is not None
+            and k >= self.status_unplugged_after
         )
         return (STATUS_PLUGGED if plugged else 0) | (STATUS_BUTTON if self.buttons[i] else 0)
 
@@ -289,8 +303,11 @@ class CyberGloveEmulator:
             self._out += garbage
             self.garbage_bytes_sent += len(garbage)
             return
-        for after, action in ((self.unplug_after, "unplug"), (self.silent_after, "silent"),
-                              (self.pull_cable_after, "pull")):
+        for after, action in (
+            (self.unplug_after, "unplug"),
+            (self.silent_after, "silent"),
+            (self.pull_cable_after, "pull"),
+        ):
             if after is not None and k == after:
                 if action == "unplug":
                     self._apply("unplug")  # 'eg' follows the records already queued
@@ -401,9 +418,16 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--records", type=int, default=10_000, help="records to stream (default 10000)")
     p.add_argument("--realtime", action="store_true", help="pace records at the commanded period")
     p.add_argument("--loop", action="store_true", help="stream the records again and again")
-    p.add_argument("--garbage-every", type=int, default=0, metavar="K",
-                   help="inject 5 garbage bytes before every K-th record")
-    p.add_argument("--tear-every", type=int, default=0, metavar="K", help="send every K-th record torn")
+    p.add_argument(
+        "--garbage-every",
+        type=int,
+        default=0,
+        metavar="K",
+        help="inject 5 garbage bytes before every K-th record",
+    )
+    p.add_argument(
+        "--tear-every", type=int, default=0, metavar="K", help="send every K-th record torn"
+    )
     p.add_argument("--seed", type=int, default=0, help="seed of the garbage bytes")
     args = p.parse_args(argv)
     if args.records < 1:
@@ -413,8 +437,14 @@ def main(argv: list[str] | None = None) -> int:
     every = args.garbage_every
     garbage = {k: clean_garbage(rng, 5) for k in range(every, n, every)} if every > 0 else {}
     torn = set(range(args.tear_every, n, args.tear_every)) if args.tear_every > 0 else set()
-    emu = CyberGloveEmulator(default_raw(n), (np.arange(n) // 50) % 2 == 1, realtime=args.realtime,
-                             loop=args.loop, garbage=garbage, torn=torn)
+    emu = CyberGloveEmulator(
+        default_raw(n),
+        (np.arange(n) // 50) % 2 == 1,
+        realtime=args.realtime,
+        loop=args.loop,
+        garbage=garbage,
+        torn=torn,
+    )
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(0))
     with emu:
         print(emu.port, flush=True)
@@ -429,8 +459,10 @@ def main(argv: list[str] | None = None) -> int:
                         break
         except KeyboardInterrupt:
             pass
-    print(f"sent {emu.records_sent} records, {emu.torn_sent} torn, {emu.garbage_bytes_sent} garbage bytes",
-          file=sys.stderr)
+    print(
+        f"sent {emu.records_sent} records, {emu.torn_sent} torn, {emu.garbage_bytes_sent} garbage bytes",
+        file=sys.stderr,
+    )
     return 0
 
 

@@ -63,7 +63,9 @@ def record_length(status_byte: bool, n_sensors: int = N_SENSORS) -> int:
     return 1 + n_sensors + (1 if status_byte else 0) + 1
 
 
-def min_period_s(status_byte: bool = True, n_sensors: int = N_SENSORS, baudrate: int = BAUDRATE) -> float:
+def min_period_s(
+    status_byte: bool = True, n_sensors: int = N_SENSORS, baudrate: int = BAUDRATE
+) -> float:
     """The shortest period the link can carry: one record's bits (10 per byte at 8N1) per period."""
     return record_length(status_byte, n_sensors) * 10 / baudrate
 
@@ -77,7 +79,9 @@ def period_words(period_s: float, baudrate: int = BAUDRATE) -> tuple[int, int]:
     try:
         period_s = float(period_s)
     except (TypeError, ValueError):
-        raise GloveValueError(f"period_s must be a positive number of seconds, got {period_s!r}") from None
+        raise GloveValueError(
+            f"period_s must be a positive number of seconds, got {period_s!r}"
+        ) from None
     if not np.isfinite(period_s) or period_s <= 0:
         raise GloveValueError(f"period_s must be a positive number of seconds, got {period_s!r}")
     ticks = max(1, round(period_s * baudrate))
@@ -85,7 +89,9 @@ def period_words(period_s: float, baudrate: int = BAUDRATE) -> tuple[int, int]:
     while ticks // w2 > 65535:
         w2 += 1
         if w2 > 65535:
-            raise GloveValueError(f"period_s={period_s} s is too long for the glove's period command")
+            raise GloveValueError(
+                f"period_s={period_s} s is too long for the glove's period command"
+            )
     return max(1, round(ticks / w2)), w2
 
 
@@ -100,7 +106,9 @@ def status_command(enabled: bool) -> bytes:
     return b"u 1\r" if enabled else b"u 0\r"
 
 
-def encode_record(raw: np.ndarray | bytes, status: int | None = None, kind: bytes = STREAM) -> bytes:
+def encode_record(
+    raw: np.ndarray | bytes, status: int | None = None, kind: bytes = STREAM
+) -> bytes:
     """One record as the glove sends it.
 
     Args:
@@ -114,7 +122,9 @@ def encode_record(raw: np.ndarray | bytes, status: int | None = None, kind: byte
     bad = (arr < 1) | (arr > 255)
     if np.any(bad):
         j = int(np.flatnonzero(bad)[0])
-        raise GloveValueError(f"sensor byte {j} is {arr[j]}; sensor bytes are 1-255 (0 ends a record)")
+        raise GloveValueError(
+            f"sensor byte {j} is {arr[j]}; sensor bytes are 1-255 (0 ends a record)"
+        )
     body = arr.astype(np.uint8).tobytes()
     if kind not in (STREAM, POLL):
         raise GloveValueError(f"record kind must be b'S' or b'G', got {kind!r}")
@@ -205,7 +215,9 @@ class RecordParser:
             if b in _HEADERS:
                 end = i + reclen
                 body = buf[i + 1 : min(end, n)][:nsens]
-                if TERMINATOR in body:  # a zero where a sensor byte must be: torn record, fail early
+                if (
+                    TERMINATOR in body
+                ):  # a zero where a sensor byte must be: torn record, fail early
                     self._fail(i, end)
                     i += 1
                     continue

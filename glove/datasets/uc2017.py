@@ -32,8 +32,8 @@ import numpy as np
 
 from glove.calibration import RAW_MAX, RAW_MIN, Calibration
 from glove.errors import DatasetError
-from glove.layout import N_SENSORS, RANGE_HI_DEG, RANGE_LO_DEG, SAMPLE_PERIOD_S
 from glove.io.recording import Phase, Recording
+from glove.layout import N_SENSORS, RANGE_HI_DEG, RANGE_LO_DEG, SAMPLE_PERIOD_S
 
 logger = logging.getLogger(__name__)
 
@@ -111,17 +111,27 @@ def fit_user_calibration(raw: np.ndarray, user: int | str = "user") -> Calibrati
     """
     raw = np.asarray(raw, dtype=np.float64)
     if raw.ndim != 2 or raw.shape[1] != N_SENSORS or raw.shape[0] == 0:
-        raise DatasetError(f"fit_user_calibration: expected raw rows of shape (M>=1, {N_SENSORS}), got {raw.shape}")
+        raise DatasetError(
+            f"fit_user_calibration: expected raw rows of shape (M>=1, {N_SENSORS}), got {raw.shape}"
+        )
     lo = np.percentile(raw, LOW_PERCENTILE, axis=0)
     hi = np.percentile(raw, HIGH_PERCENTILE, axis=0)
     span = hi - lo
     default = Calibration.default()
     narrow = span < MIN_RANGE_COUNTS
-    gain = np.where(narrow, default.gain_deg_per_count, (RANGE_HI_DEG - RANGE_LO_DEG) / np.where(narrow, 1.0, span))
+    gain = np.where(
+        narrow,
+        default.gain_deg_per_count,
+        (RANGE_HI_DEG - RANGE_LO_DEG) / np.where(narrow, 1.0, span),
+    )
     mid_deg = 0.5 * (RANGE_LO_DEG + RANGE_HI_DEG)
     offset = np.where(narrow, mid_deg - gain * np.median(raw, axis=0), RANGE_LO_DEG - gain * lo)
     if np.any(narrow):
-        logger.info("user %s: channels %s nearly constant; default gain used", user, np.flatnonzero(narrow).tolist())
+        logger.info(
+            "user %s: channels %s nearly constant; default gain used",
+            user,
+            np.flatnonzero(narrow).tolist(),
+        )
     return Calibration(gain, offset, f"uc2017-user-{user}")
 
 
@@ -149,7 +159,9 @@ def load_uc2017(path: str | os.PathLike | None = None) -> UC2017Data:
         with open(path, newline="", encoding="utf-8") as f:
             rows = list(csv.reader(f))
     except FileNotFoundError:
-        raise DatasetError(f"{path}: no such UC2017 file (set ${ENV_PATH} or pass the path)") from None
+        raise DatasetError(
+            f"{path}: no such UC2017 file (set ${ENV_PATH} or pass the path)"
+        ) from None
     except (OSError, UnicodeDecodeError, csv.Error) as exc:
         raise DatasetError(f"{path}: not a readable UC2017 CSV ({exc})") from None
     if not rows:
@@ -163,7 +175,9 @@ def load_uc2017(path: str | os.PathLike | None = None) -> UC2017Data:
             f"{path}, line 1, column {bad + 1}: header expected {HEADER[bad] if bad < len(HEADER) else '<end>'!r}, "
             f"got {got!r} (expected {','.join(HEADER)})"
         )
-    body = [(lineno, r) for lineno, r in enumerate(rows[1:], start=2) if r and any(c.strip() for c in r)]
+    body = [
+        (lineno, r) for lineno, r in enumerate(rows[1:], start=2) if r and any(c.strip() for c in r)
+    ]
     if not body:
         raise DatasetError(f"{path}: no data rows after the header")
     n = len(body)
@@ -172,11 +186,15 @@ def load_uc2017(path: str | os.PathLike | None = None) -> UC2017Data:
     raw = np.empty((n, N_SENSORS), np.uint8)
     for k, (lineno, r) in enumerate(body):
         if len(r) != len(HEADER):
-            raise DatasetError(f"{path}, line {lineno}: expected {len(HEADER)} columns, got {len(r)}")
+            raise DatasetError(
+                f"{path}, line {lineno}: expected {len(HEADER)} columns, got {len(r)}"
+            )
         user[k] = _parse_int(r[0], f"{path}, line {lineno}, column 1 (user)", 0, 2**31 - 1)
         gesture[k] = _parse_int(r[1], f"{path}, line {lineno}, column 2 (gesture)", 1, N_CLASSES)
         for j in range(N_SENSORS):
-            raw[k, j] = _parse_int(r[2 + j], f"{path}, line {lineno}, column {3 + j} ({HEADER[2 + j]})", 0, RAW_MAX)
+            raw[k, j] = _parse_int(
+                r[2 + j], f"{path}, line {lineno}, column {3 + j} ({HEADER[2 + j]})", 0, RAW_MAX
+            )
     zeros = int(np.count_nonzero(raw == 0))
     raw = np.maximum(raw, RAW_MIN).astype(np.uint8)
     calibrations: dict[int, Calibration] = {}
@@ -188,7 +206,9 @@ def load_uc2017(path: str | os.PathLike | None = None) -> UC2017Data:
         angles[rows_u] = cal.to_degrees(raw[rows_u])
     for a in (user, gesture, raw, angles):
         a.setflags(write=False)
-    logger.info("%s: %d rows, users %s, %d zeros clipped to 1", path, n, sorted(calibrations), zeros)
+    logger.info(
+        "%s: %d rows, users %s, %d zeros clipped to 1", path, n, sorted(calibrations), zeros
+    )
     return UC2017Data(user, gesture, raw, angles, calibrations, path, zeros)
 
 

@@ -30,8 +30,8 @@ import numpy as np
 from glove.atomic import atomic_write
 from glove.calibration import Calibration
 from glove.errors import CalibrationError, RecordingError
-from glove.layout import CHANNEL_NAMES, N_SENSORS, SAMPLE_PERIOD_S
 from glove.io.recording import FORMAT_NAME, FORMAT_VERSION, NO_LABEL, Phase, Recording
+from glove.layout import CHANNEL_NAMES, N_SENSORS, SAMPLE_PERIOD_S
 
 ANGLE_COLUMNS = tuple(f"{n}_deg" for n in CHANNEL_NAMES)
 RAW_COLUMNS = tuple(f"raw_{n}" for n in CHANNEL_NAMES)
@@ -48,7 +48,9 @@ def save_csv(recording: Recording, path: str | os.PathLike) -> Path:
     """Write ``recording`` as CSV, atomically (temp file + rename). Returns the path."""
     path = Path(path)
     if any(name == "" for name in recording.class_names):
-        raise RecordingError(f"{path}: a class name is empty; an empty label means 'no class' in CSV")
+        raise RecordingError(
+            f"{path}: a class name is empty; an empty label means 'no class' in CSV"
+        )
     buf = io.StringIO()
     # CRLF (RFC 4180): the csv module then quotes a class name holding a bare CR or LF.
     buf.write("# " + json.dumps(recording.header()) + "\r\n")
@@ -117,7 +119,9 @@ def load_csv(path: str | os.PathLike) -> Recording:
             rows.append((first + prev + 1, r))
             prev = reader.line_num
     except csv.Error as exc:
-        raise RecordingError(f"{where}, line {first + reader.line_num}: malformed CSV ({exc})") from None
+        raise RecordingError(
+            f"{where}, line {first + reader.line_num}: malformed CSV ({exc})"
+        ) from None
     if not rows:
         raise RecordingError(f"{where}: no column line; expected {','.join(BASE_COLUMNS[:3])},...")
     col_line, col_cells = rows[0]
@@ -150,7 +154,9 @@ def load_csv(path: str | os.PathLike) -> Recording:
     raw = np.empty((n, N_SENSORS), np.uint8) if all(has_raw) else None
     for k, (lineno, r) in enumerate(data):
         if len(r) != len(cols):
-            raise RecordingError(f"{where}, line {lineno}: expected {len(cols)} columns, got {len(r)}")
+            raise RecordingError(
+                f"{where}, line {lineno}: expected {len(cols)} columns, got {len(r)}"
+            )
 
         def cell(col: str, _r=r, _lineno=lineno) -> tuple[str, str]:
             return _r[idx[col]], f"{where}, line {_lineno}, column {idx[col] + 1} ({col})"
@@ -172,7 +178,9 @@ def load_csv(path: str | os.PathLike) -> Recording:
                         raise RecordingError(
                             f"{at}: class {v!r} is not one of the header's class_names {class_names}"
                         )
-                    name_index[v] = len(class_names)  # a file from another tool: classes by appearance
+                    name_index[v] = len(
+                        class_names
+                    )  # a file from another tool: classes by appearance
                     class_names.append(v)
                 label[k] = name_index[v]
         if "phase" in idx:
@@ -183,7 +191,9 @@ def load_csv(path: str | os.PathLike) -> Recording:
             elif v.isdigit() and int(v) in _PHASE_NAMES.values():
                 phase[k] = int(v)
             elif v:
-                raise RecordingError(f"{at}: expected a phase ({', '.join(_PHASE_NAMES)}), got {v!r}")
+                raise RecordingError(
+                    f"{at}: expected a phase ({', '.join(_PHASE_NAMES)}), got {v!r}"
+                )
         if "user" in idx:
             v, at = cell("user")
             user[k] = _int(v, at, -(2**31), 2**31 - 1)
@@ -197,7 +207,9 @@ def load_csv(path: str | os.PathLike) -> Recording:
             )
     try:
         calibration = (
-            Calibration.from_dict(header["calibration"], where=f"{where}, line 1: header calibration")
+            Calibration.from_dict(
+                header["calibration"], where=f"{where}, line 1: header calibration"
+            )
             if "calibration" in header
             else Calibration.default()
         )
@@ -205,12 +217,20 @@ def load_csv(path: str | os.PathLike) -> Recording:
         raise RecordingError(str(exc)) from None
     try:
         return Recording(
-            t=t, angles=angles, button=button, label=label, phase=phase, user=user,
-            class_names=tuple(class_names), calibration=calibration,
+            t=t,
+            angles=angles,
+            button=button,
+            label=label,
+            phase=phase,
+            user=user,
+            class_names=tuple(class_names),
+            calibration=calibration,
             source=str(header.get("source", f"csv:{path.name}")),
-            period_s=float(header.get("period_s", SAMPLE_PERIOD_S)), raw=raw,
+            period_s=float(header.get("period_s", SAMPLE_PERIOD_S)),
+            raw=raw,
             dropped_bytes=int(header.get("dropped_bytes", 0)),
-            dropped_records=int(header.get("dropped_records", 0)), meta=dict(header.get("meta", {})),
+            dropped_records=int(header.get("dropped_records", 0)),
+            meta=dict(header.get("meta", {})),
         )
     except (TypeError, ValueError) as exc:
         raise RecordingError(f"{where}, line 1: malformed header field ({exc})") from None

@@ -99,11 +99,15 @@ class Recording:
         n = t.shape[0]
         angles = np.array(self.angles, dtype=np.float64)
         if angles.shape != (n, N_SENSORS):
-            raise RecordingError(f"{where}: angles must have shape ({n}, {N_SENSORS}), got {angles.shape}")
+            raise RecordingError(
+                f"{where}: angles must have shape ({n}, {N_SENSORS}), got {angles.shape}"
+            )
         button = np.array(self.button).reshape(-1)
         if button.shape != (n,):
             raise RecordingError(f"{where}: button must have {n} entries, got {button.shape[0]}")
-        label = np.full(n, NO_LABEL, np.int16) if self.label is None else np.array(self.label, np.int16)
+        label = (
+            np.full(n, NO_LABEL, np.int16) if self.label is None else np.array(self.label, np.int16)
+        )
         phase = np.zeros(n, np.uint8) if self.phase is None else np.array(self.phase, np.uint8)
         user = np.zeros(n, np.int32) if self.user is None else np.array(self.user, np.int32)
         for name, arr in (("label", label), ("phase", phase), ("user", user)):
@@ -160,11 +164,20 @@ class Recording:
         """A recording of a subset of the samples (boolean mask, index array or slice)."""
         idx = mask_or_index
         return Recording(
-            t=self.t[idx], angles=self.angles[idx], button=self.button[idx], label=self.label[idx],
-            phase=self.phase[idx], user=self.user[idx], class_names=self.class_names,
-            calibration=self.calibration, source=self.source, period_s=self.period_s,
-            raw=None if self.raw is None else self.raw[idx], dropped_bytes=self.dropped_bytes,
-            dropped_records=self.dropped_records, meta=dict(self.meta),
+            t=self.t[idx],
+            angles=self.angles[idx],
+            button=self.button[idx],
+            label=self.label[idx],
+            phase=self.phase[idx],
+            user=self.user[idx],
+            class_names=self.class_names,
+            calibration=self.calibration,
+            source=self.source,
+            period_s=self.period_s,
+            raw=None if self.raw is None else self.raw[idx],
+            dropped_bytes=self.dropped_bytes,
+            dropped_records=self.dropped_records,
+            meta=dict(self.meta),
         )
 
     @classmethod
@@ -194,8 +207,16 @@ class Recording:
                     names.append(name)
             label = np.array([NO_LABEL if x is None else names.index(x) for x in labels], np.int16)
         users = np.full(n, user, np.int32) if np.isscalar(user) else np.asarray(user, np.int32)
-        return cls(t=t, angles=angles, button=button, label=label, phase=phases, user=users,
-                   class_names=tuple(names), **header)  # type: ignore[arg-type]
+        return cls(
+            t=t,
+            angles=angles,
+            button=button,
+            label=label,
+            phase=phases,
+            user=users,
+            class_names=tuple(names),
+            **header,
+        )  # type: ignore[arg-type]
 
     @staticmethod
     def concatenate(recordings: Sequence[Recording], source: str | None = None) -> Recording:
@@ -205,7 +226,9 @@ class Recording:
         names: list[str] = []
         for r in recordings:
             names += [c for c in r.class_names if c not in names]
-        parts: dict[str, list[np.ndarray]] = {k: [] for k in ("t", "angles", "button", "label", "phase", "user")}
+        parts: dict[str, list[np.ndarray]] = {
+            k: [] for k in ("t", "angles", "button", "label", "phase", "user")
+        }
         offset = 0.0
         for r in recordings:
             remap = np.array([names.index(c) for c in r.class_names] + [NO_LABEL], np.int16)
@@ -221,11 +244,15 @@ class Recording:
         first = recordings[0]
         raws = [r.raw for r in recordings]
         return Recording(
-            **{k: np.concatenate(v) for k, v in parts.items()}, class_names=tuple(names),
-            calibration=first.calibration, source=source or first.source, period_s=first.period_s,
+            **{k: np.concatenate(v) for k, v in parts.items()},
+            class_names=tuple(names),
+            calibration=first.calibration,
+            source=source or first.source,
+            period_s=first.period_s,
             raw=np.concatenate(raws) if all(x is not None for x in raws) else None,
             dropped_bytes=sum(r.dropped_bytes for r in recordings),
-            dropped_records=sum(r.dropped_records for r in recordings), meta=dict(first.meta),
+            dropped_records=sum(r.dropped_records for r in recordings),
+            meta=dict(first.meta),
         )
 
     # ----------------------------------------------------------------------------------------------
@@ -249,8 +276,12 @@ class Recording:
             path = path.with_name(path.name + ".npz")
         arrays = {
             "header": np.frombuffer(json.dumps(self.header()).encode("utf-8"), dtype=np.uint8),
-            "t": self.t, "angles": self.angles, "button": self.button, "label": self.label,
-            "phase": self.phase, "user": self.user,
+            "t": self.t,
+            "angles": self.angles,
+            "button": self.button,
+            "label": self.label,
+            "phase": self.phase,
+            "user": self.user,
         }
         if self.raw is not None:
             arrays["raw"] = self.raw
@@ -268,13 +299,17 @@ class Recording:
 
 def _check(where, t, angles, button, label, phase, class_names, period_s) -> None:
     if not np.isfinite(period_s) or period_s <= 0:
-        raise RecordingError(f"{where}: period_s must be a positive number of seconds, got {period_s!r}")
+        raise RecordingError(
+            f"{where}: period_s must be a positive number of seconds, got {period_s!r}"
+        )
     if not np.all(np.isfinite(t)):
         i = int(np.flatnonzero(~np.isfinite(t))[0])
         raise RecordingError(f"{where}: t[{i}] is not finite ({float(t[i])!r})")
     if t.size > 1 and np.any(np.diff(t) < 0):
         i = int(np.flatnonzero(np.diff(t) < 0)[0]) + 1
-        raise RecordingError(f"{where}: t must not decrease, but t[{i}]={t[i]} < t[{i - 1}]={t[i - 1]}")
+        raise RecordingError(
+            f"{where}: t must not decrease, but t[{i}]={t[i]} < t[{i - 1}]={t[i - 1]}"
+        )
     bad = ~np.isfinite(angles)
     if np.any(bad):
         i, j = (int(v) for v in np.argwhere(bad)[0])
@@ -296,18 +331,28 @@ def _check_header_fields(where: str, header: dict) -> None:
     """Types of the optional header fields (a wrong type would otherwise be silently coerced)."""
     names = header.get("class_names", [])
     if not isinstance(names, list) or not all(isinstance(c, str) for c in names):
-        raise RecordingError(f"{where}: header class_names must be a list of strings, got {names!r:.80}")
+        raise RecordingError(
+            f"{where}: header class_names must be a list of strings, got {names!r:.80}"
+        )
     if not isinstance(header.get("source", ""), str):
-        raise RecordingError(f"{where}: header source must be a string, got {header.get('source')!r:.80}")
+        raise RecordingError(
+            f"{where}: header source must be a string, got {header.get('source')!r:.80}"
+        )
     period = header.get("period_s", SAMPLE_PERIOD_S)
     if isinstance(period, bool) or not isinstance(period, (int, float)):
-        raise RecordingError(f"{where}: header period_s must be a number of seconds, got {period!r:.80}")
+        raise RecordingError(
+            f"{where}: header period_s must be a number of seconds, got {period!r:.80}"
+        )
     for k in ("dropped_bytes", "dropped_records"):
         v = header.get(k, 0)
         if isinstance(v, bool) or not isinstance(v, int) or v < 0:
-            raise RecordingError(f"{where}: header {k} must be a non-negative integer, got {v!r:.80}")
+            raise RecordingError(
+                f"{where}: header {k} must be a non-negative integer, got {v!r:.80}"
+            )
     if not isinstance(header.get("meta", {}), dict):
-        raise RecordingError(f"{where}: header meta must be a JSON object, got {header.get('meta')!r:.80}")
+        raise RecordingError(
+            f"{where}: header meta must be a JSON object, got {header.get('meta')!r:.80}"
+        )
 
 
 _REQUIRED = ("header", "t", "angles", "button", "label", "phase", "user")
@@ -333,9 +378,12 @@ def load_recording(path: str | os.PathLike) -> Recording:
         raise RecordingError(f"{where}: cannot be read ({exc})") from None
     if not magic.startswith(b"PK"):
         what = (
-            "an empty file" if not magic
-            else "a pickle, which is refused" if magic[:1] == b"\x80"
-            else "a single .npy array" if magic == b"\x93NUMPY"
+            "an empty file"
+            if not magic
+            else "a pickle, which is refused"
+            if magic[:1] == b"\x80"
+            else "a single .npy array"
+            if magic == b"\x93NUMPY"
             else "not a zip archive"
         )
         raise RecordingError(f"{where}: not a readable .npz recording ({what})")
@@ -343,13 +391,17 @@ def load_recording(path: str | os.PathLike) -> Recording:
         with np.load(path, allow_pickle=False) as z:
             missing = [k for k in _REQUIRED if k not in z.files]
             if missing:
-                raise RecordingError(f"{where}: missing array(s) {', '.join(missing)}; not a {FORMAT_NAME} file?")
+                raise RecordingError(
+                    f"{where}: missing array(s) {', '.join(missing)}; not a {FORMAT_NAME} file?"
+                )
             arrays = {k: z[k] for k in z.files}
     except RecordingError:
         raise
     except ValueError as exc:
         if "pickle" in str(exc).lower():
-            raise RecordingError(f"{where}: holds a pickled (object) payload, which is refused") from None
+            raise RecordingError(
+                f"{where}: holds a pickled (object) payload, which is refused"
+            ) from None
         raise RecordingError(f"{where}: not a readable .npz recording ({exc})") from None
     except (OSError, zipfile.BadZipFile, EOFError) as exc:
         raise RecordingError(f"{where}: not a readable .npz recording ({exc})") from None
@@ -365,8 +417,12 @@ def load_recording(path: str | os.PathLike) -> Recording:
             f"{where}: unknown recording version {header.get('version')!r}; this build reads version {FORMAT_VERSION}"
         )
     for k, kind in (("t", "f"), ("angles", "f"), ("label", "i"), ("phase", "u"), ("user", "i")):
-        if arrays[k].dtype.kind not in (kind, "i", "u") or (kind == "f" and arrays[k].dtype.kind != "f"):
-            raise RecordingError(f"{where}: array {k!r} has dtype {arrays[k].dtype}, expected a {kind}-kind array")
+        if arrays[k].dtype.kind not in (kind, "i", "u") or (
+            kind == "f" and arrays[k].dtype.kind != "f"
+        ):
+            raise RecordingError(
+                f"{where}: array {k!r} has dtype {arrays[k].dtype}, expected a {kind}-kind array"
+            )
     if arrays["t"].ndim != 1:
         raise RecordingError(f"{where}: array 't' must be 1-D, got shape {arrays['t'].shape}")
     n = arrays["t"].shape[0]
@@ -376,20 +432,32 @@ def load_recording(path: str | os.PathLike) -> Recording:
         )
     for k in ("button", "label", "phase", "user"):
         if arrays[k].shape != (n,):
-            raise RecordingError(f"{where}: array {k!r} must have shape ({n},), got {arrays[k].shape}")
+            raise RecordingError(
+                f"{where}: array {k!r} must have shape ({n},), got {arrays[k].shape}"
+            )
     _check_header_fields(where, header)
     try:
-        calibration = Calibration.from_dict(header.get("calibration"), where=f"{where}: header calibration")
+        calibration = Calibration.from_dict(
+            header.get("calibration"), where=f"{where}: header calibration"
+        )
     except CalibrationError as exc:
         raise RecordingError(str(exc)) from None
     try:
         return Recording(
-            t=arrays["t"], angles=arrays["angles"], button=arrays["button"], label=arrays["label"],
-            phase=arrays["phase"], user=arrays["user"], class_names=tuple(header.get("class_names", ())),
-            calibration=calibration, source=str(header.get("source", "unknown")),
-            period_s=float(header.get("period_s", SAMPLE_PERIOD_S)), raw=arrays.get("raw"),
+            t=arrays["t"],
+            angles=arrays["angles"],
+            button=arrays["button"],
+            label=arrays["label"],
+            phase=arrays["phase"],
+            user=arrays["user"],
+            class_names=tuple(header.get("class_names", ())),
+            calibration=calibration,
+            source=str(header.get("source", "unknown")),
+            period_s=float(header.get("period_s", SAMPLE_PERIOD_S)),
+            raw=arrays.get("raw"),
             dropped_bytes=int(header.get("dropped_bytes", 0)),
-            dropped_records=int(header.get("dropped_records", 0)), meta=dict(header.get("meta", {})),
+            dropped_records=int(header.get("dropped_records", 0)),
+            meta=dict(header.get("meta", {})),
         )
     except RecordingError as exc:
         msg = str(exc).replace(f"recording from {str(header.get('source', 'unknown'))!r}", where, 1)

@@ -25,8 +25,8 @@ import numpy as np
 from glove.atomic import atomic_write
 from glove.calibration import Calibration
 from glove.errors import CalibrationError, RecordingError
-from glove.layout import N_SENSORS, SAMPLE_PERIOD_S
 from glove.io.recording import FORMAT_NAME, FORMAT_VERSION, NO_LABEL, Phase, Recording
+from glove.layout import N_SENSORS, SAMPLE_PERIOD_S
 from glove.sample import GloveSample
 
 logger = logging.getLogger(__name__)
@@ -120,7 +120,10 @@ class RecordingWriter:
         self._rows: list[tuple] = []
         self._closed = False
         self.partial.mkdir()
-        _atomic_bytes(self.partial / HEADER_FILE, lambda f: f.write(json.dumps(self._header, indent=1).encode()))
+        _atomic_bytes(
+            self.partial / HEADER_FILE,
+            lambda f: f.write(json.dumps(self._header, indent=1).encode()),
+        )
 
     def __len__(self) -> int:
         return self._flushed + len(self._rows)
@@ -156,7 +159,9 @@ class RecordingWriter:
                     f"{self.path}: sample {len(self)}: raw must be uint8 ({N_SENSORS},), got {raw.dtype} {raw.shape}"
                 )
         if self._last_t is not None and sample.t < self._last_t:
-            raise RecordingError(f"{self.path}: sample {len(self)}: t={sample.t} is before the previous {self._last_t}")
+            raise RecordingError(
+                f"{self.path}: sample {len(self)}: t={sample.t} is before the previous {self._last_t}"
+            )
         try:
             phase = int(Phase(int(phase)))
         except ValueError:
@@ -173,7 +178,17 @@ class RecordingWriter:
             if label not in self.class_names:
                 self.class_names.append(label)
             k = self.class_names.index(label)
-        self._rows.append((sample.t, sample.angles, sample.button, k, phase, user, raw.copy() if with_raw else None))
+        self._rows.append(
+            (
+                sample.t,
+                sample.angles,
+                sample.button,
+                k,
+                phase,
+                user,
+                raw.copy() if with_raw else None,
+            )
+        )
         self._last_t = sample.t
         if len(self._rows) >= self.chunk_samples:
             self.flush()
@@ -197,10 +212,16 @@ class RecordingWriter:
             "label": np.array(label, np.int16),
             "phase": np.array(phase, np.uint8),
             "user": np.array(user, np.int32),
-            "state": np.frombuffer(json.dumps({
-                "class_names": self.class_names, "dropped_bytes": self.dropped_bytes,
-                "dropped_records": self.dropped_records,
-            }).encode(), np.uint8),
+            "state": np.frombuffer(
+                json.dumps(
+                    {
+                        "class_names": self.class_names,
+                        "dropped_bytes": self.dropped_bytes,
+                        "dropped_records": self.dropped_records,
+                    }
+                ).encode(),
+                np.uint8,
+            ),
         }
         if self._with_raw:
             arrays["raw"] = np.array(raw, np.uint8).reshape(n, N_SENSORS)
@@ -224,8 +245,10 @@ class RecordingWriter:
             return self.path
         self.flush()
         rec = dataclasses.replace(
-            recover_recording(self.partial), class_names=tuple(self.class_names),
-            dropped_bytes=self.dropped_bytes, dropped_records=self.dropped_records,
+            recover_recording(self.partial),
+            class_names=tuple(self.class_names),
+            dropped_bytes=self.dropped_bytes,
+            dropped_records=self.dropped_records,
         )
         rec.save(self.path)
         shutil.rmtree(self.partial)
@@ -240,7 +263,9 @@ class RecordingWriter:
         self.close()
 
 
-def recover_recording(path: str | os.PathLike, save_to: str | os.PathLike | None = None) -> Recording:
+def recover_recording(
+    path: str | os.PathLike, save_to: str | os.PathLike | None = None
+) -> Recording:
     """Rebuild a recording from a writer's side folder (``rec.npz.partial`` or ``rec.npz``).
 
     Every complete chunk is kept; reading stops at the first unreadable chunk (a warning is logged).
@@ -260,9 +285,17 @@ def recover_recording(path: str | os.PathLike, save_to: str | os.PathLike | None
         raise RecordingError(f"{where}: no {HEADER_FILE}; not a partial recording folder") from None
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise RecordingError(f"{where}/{HEADER_FILE}: not readable JSON ({exc})") from None
-    if not isinstance(header, dict) or header.get("format") != FORMAT_NAME or header.get("version") != FORMAT_VERSION:
-        raise RecordingError(f"{where}/{HEADER_FILE}: not a {FORMAT_NAME} version {FORMAT_VERSION} header")
-    parts: dict[str, list[np.ndarray]] = {k: [] for k in ("t", "angles", "button", "label", "phase", "user", "raw")}
+    if (
+        not isinstance(header, dict)
+        or header.get("format") != FORMAT_NAME
+        or header.get("version") != FORMAT_VERSION
+    ):
+        raise RecordingError(
+            f"{where}/{HEADER_FILE}: not a {FORMAT_NAME} version {FORMAT_VERSION} header"
+        )
+    parts: dict[str, list[np.ndarray]] = {
+        k: [] for k in ("t", "angles", "button", "label", "phase", "user", "raw")
+    }
     state = {"class_names": [], "dropped_bytes": 0, "dropped_records": 0}
     chunks = sorted(folder.glob("chunk-*.npz"))
     bad = None
@@ -285,7 +318,9 @@ def recover_recording(path: str | os.PathLike, save_to: str | os.PathLike | None
     n_chunks = len(parts["t"])
     raws = parts["raw"]
     try:
-        calibration = Calibration.from_dict(header.get("calibration"), where=f"{where}/{HEADER_FILE} calibration")
+        calibration = Calibration.from_dict(
+            header.get("calibration"), where=f"{where}/{HEADER_FILE} calibration"
+        )
     except CalibrationError as exc:
         raise RecordingError(str(exc)) from None
     meta = dict(header.get("meta", {}))
@@ -296,12 +331,20 @@ def recover_recording(path: str | os.PathLike, save_to: str | os.PathLike | None
         return np.concatenate(parts[k]) if parts[k] else np.zeros(shape, dtype)
 
     rec = Recording(
-        t=cat("t", np.float64), angles=cat("angles", np.float64, (0, N_SENSORS)), button=cat("button", bool),
-        label=cat("label", np.int16), phase=cat("phase", np.uint8), user=cat("user", np.int32),
-        class_names=tuple(state["class_names"]), calibration=calibration, source=str(header.get("source", "unknown")),
+        t=cat("t", np.float64),
+        angles=cat("angles", np.float64, (0, N_SENSORS)),
+        button=cat("button", bool),
+        label=cat("label", np.int16),
+        phase=cat("phase", np.uint8),
+        user=cat("user", np.int32),
+        class_names=tuple(state["class_names"]),
+        calibration=calibration,
+        source=str(header.get("source", "unknown")),
         period_s=float(header.get("period_s", SAMPLE_PERIOD_S)),
         raw=np.concatenate(raws) if raws and len(raws) == n_chunks else None,
-        dropped_bytes=int(state["dropped_bytes"]), dropped_records=int(state["dropped_records"]), meta=meta,
+        dropped_bytes=int(state["dropped_bytes"]),
+        dropped_records=int(state["dropped_records"]),
+        meta=meta,
     )
     if save_to is not None:
         rec.save(save_to)

@@ -45,9 +45,13 @@ class ReplaySource(GloveSource):
             try:
                 speed = float(speed)
             except (TypeError, ValueError):
-                raise GloveValueError(f"replay speed must be a positive number or None, got {speed!r}") from None
+                raise GloveValueError(
+                    f"replay speed must be a positive number or None, got {speed!r}"
+                ) from None
             if not math.isfinite(speed) or speed <= 0:
-                raise GloveValueError(f"replay speed must be a positive finite number or None, got {speed!r}")
+                raise GloveValueError(
+                    f"replay speed must be a positive finite number or None, got {speed!r}"
+                )
         if isinstance(path_or_recording, Recording):
             self.recording = path_or_recording
         else:

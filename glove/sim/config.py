@@ -162,7 +162,11 @@ class SimConfig:
             )
         object.__setattr__(self, "finger_lag_bias", tuple(float(x) for x in bias))
         for f in dataclasses.fields(self):
-            if f.name in _PER_CHANNEL or f.name in ("tremor_hz", "users_calibrated", "finger_lag_bias"):
+            if f.name in _PER_CHANNEL or f.name in (
+                "tremor_hz",
+                "users_calibrated",
+                "finger_lag_bias",
+            ):
                 continue
             v = getattr(self, f.name)
             if (
@@ -236,7 +240,11 @@ class SimConfig:
         for k, v in vals.items():
             if k == "users_calibrated":
                 continue
-            if isinstance(v, tuple) and k not in _PER_CHANNEL and k not in ("tremor_hz", "finger_lag_bias"):
+            if (
+                isinstance(v, tuple)
+                and k not in _PER_CHANNEL
+                and k not in ("tremor_hz", "finger_lag_bias")
+            ):
                 raise GloveValueError(f"{where}: field {k!r} expects a number, got a list")
             if isinstance(v, str):
                 raise GloveValueError(f"{where}: field {k!r} expects a number, got {v!r}")

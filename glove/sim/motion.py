@@ -10,8 +10,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from glove.errors import GloveValueError
-from glove.layout import N_SENSORS
 from glove.io.recording import NO_LABEL, Phase
+from glove.layout import N_SENSORS
 
 FINGER_GROUPS: tuple[tuple[str, tuple[int, ...]], ...] = (
     ("thumb", (0, 1, 2, 3)),

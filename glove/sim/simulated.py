@@ -17,16 +17,16 @@ import numpy as np
 
 from glove.calibration import Calibration
 from glove.errors import GloveValueError
-from glove.sim.handshapes import REST_NAME, TEST4_GESTURES
-from glove.layout import RANGE_HI_DEG, RANGE_LO_DEG
-from glove.sim.motion import FINGER_GROUPS, GROUP_OF_CHANNEL, MotionBuilder, finger_windows
 from glove.io.recording import NO_LABEL, Phase, Recording
+from glove.layout import RANGE_HI_DEG, RANGE_LO_DEG
 from glove.sample import GloveSample
+from glove.sim.config import SimConfig
+from glove.sim.handshapes import REST_NAME, TEST4_GESTURES
+from glove.sim.motion import FINGER_GROUPS, GROUP_OF_CHANNEL, MotionBuilder, finger_windows
 from glove.sim.scripts import Script
 from glove.sim.sensor_model import sense
-from glove.sim.config import SimConfig
-from glove.source import GloveSource
 from glove.sim.synthetic_user import SyntheticUser
+from glove.source import GloveSource
 
 __all__ = [
     "CLASS_NAMES",

@@ -37,10 +37,10 @@ import numpy as np
 from glove.atomic import atomic_write
 from glove.calibration import Calibration
 from glove.errors import DatasetError
-from glove.sim.handshapes import TEST4_GESTURES, library_matrix
-from glove.layout import CHANNEL_NAMES, N_SENSORS
 from glove.io.recording import Phase, Recording
+from glove.layout import CHANNEL_NAMES, N_SENSORS
 from glove.sim.config import SimConfig
+from glove.sim.handshapes import TEST4_GESTURES, library_matrix
 from glove.sim.synthetic_user import FLEX_CHANNELS
 
 FIT_FORMAT = "glove-teleop-sim-fit"
@@ -411,7 +411,10 @@ def main(argv: list[str] | None = None) -> int:
     """Refit and rewrite the shipped fit file (atomically)."""
     p = argparse.ArgumentParser(prog="python -m glove.sim.spread_fit", description=main.__doc__)
     p.add_argument(
-        "--data", type=Path, default=None, help="UC2017 CSV (default: glove.datasets.uc2017.default_path())"
+        "--data",
+        type=Path,
+        default=None,
+        help="UC2017 CSV (default: glove.datasets.uc2017.default_path())",
     )
     p.add_argument("--out", type=Path, default=Path(__file__).with_name("data") / "uc2017_fit.json")
     args = p.parse_args(argv)

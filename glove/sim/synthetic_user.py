@@ -22,10 +22,10 @@ import numpy as np
 
 from glove.calibration import Calibration
 from glove.errors import GloveValueError
-from glove.sim.handshapes import REST_NAME, load_library, shape
 from glove.layout import CHANNELS, N_SENSORS
-from glove.sim.motion import FINGER_GROUPS
 from glove.sim.config import SimConfig
+from glove.sim.handshapes import REST_NAME, load_library, shape
+from glove.sim.motion import FINGER_GROUPS
 
 FLEX_CHANNELS: np.ndarray = np.array([c.kind == "flex" for c in CHANNELS])
 """Channels whose sensitivity scales with hand size (the bend sensors over finger joints)."""

@@ -190,7 +190,9 @@ class ExperimentSettings:
         fields = {f.name for f in dataclasses.fields(SpotterConfig)}
         for item in self.spotter_overrides:
             if len(item) != 3:
-                raise SpottingError(f"ExperimentSettings: a spotter override is (config, field, value), got {item!r}")
+                raise SpottingError(
+                    f"ExperimentSettings: a spotter override is (config, field, value), got {item!r}"
+                )
             config, field_name, _value = item
             if config not in CONFIG_NAMES:
                 raise SpottingError(
@@ -206,7 +208,9 @@ class ExperimentSettings:
                 dataclasses.replace(SpotterConfig(), **{field_name: _value})
             except SpottingError as exc:
                 raise SpottingError(f"spotter override {config}.{field_name}: {exc}") from None
-        object.__setattr__(self, "spotter_overrides", tuple(tuple(i) for i in self.spotter_overrides))
+        object.__setattr__(
+            self, "spotter_overrides", tuple(tuple(i) for i in self.spotter_overrides)
+        )
         for name in ("reps", "users", "train_reps"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 1:
@@ -330,8 +334,9 @@ def gestures_of(gesture_set: str) -> tuple[str, ...]:
     raise SpottingError(f"unknown gesture set {gesture_set!r}; expected 'paper' or 'test4'")
 
 
-def spotter_config(spec: TestSpec, name: str, *, seed: int = 0,
-                   overrides: Sequence[tuple[str, str, object]] = ()):
+def spotter_config(
+    spec: TestSpec, name: str, *, seed: int = 0, overrides: Sequence[tuple[str, str, object]] = ()
+):
     """The :class:`SpotterConfig` of configuration ``name`` (``"paper"``/``"ours"``) for a test,
     with the ``(config, field, value)`` overrides that name this configuration applied last."""
     from spotting.config import SpotterConfig
@@ -464,7 +469,9 @@ def run_user(
     """Train user ``ud``'s spotter with configuration ``name``; score it on the user's test."""
     from spotting.training.pipeline import train_spotter
 
-    cfg = spotter_config(spec, name, seed=_seed(seed, spec.number, user_index, 3), overrides=overrides)
+    cfg = spotter_config(
+        spec, name, seed=_seed(seed, spec.number, user_index, 3), overrides=overrides
+    )
     recordings = training_recordings(ud, cfg)
     spotter, summary = train_spotter(recordings, cfg, gestures=gestures)
     t0 = time.perf_counter()
@@ -511,8 +518,15 @@ def _job(number: int, name: str, u: int, settings: ExperimentSettings) -> UserOu
     with blas_threads(1):
         spec = TESTS[number]
         ud = _user_data(spec.gesture_set, settings, u)
-        out = run_user(spec, name, ud, u, gestures_of(spec.gesture_set), seed=settings.seed,
-                       overrides=settings.spotter_overrides)
+        out = run_user(
+            spec,
+            name,
+            ud,
+            u,
+            gestures_of(spec.gesture_set),
+            seed=settings.seed,
+            overrides=settings.spotter_overrides,
+        )
         log.info(
             "test %d %s user %d: RR %.2f %%, %d insertions, training %.1f s",
             number,

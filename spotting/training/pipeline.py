@@ -34,9 +34,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from glove.io.recording import Recording
+from spotting.config import SpotterConfig
 from spotting.errors import TrainingDataError
 from spotting.features import Scaler
 from spotting.mlp import MLP
+from spotting.spotter import Spotter
 from spotting.training.nongestures import (
     PAPER_PICKS,
     NonGestureSet,
@@ -44,8 +46,6 @@ from spotting.training.nongestures import (
     mined_nongestures,
     random_nongestures,
 )
-from spotting.spotter import Spotter
-from spotting.config import SpotterConfig
 from spotting.training.trainers import BackpropMomentum, IRpropPlus, TrainReport
 from spotting.training.training_set import TrainingSet, build_training_set, spaced
 
@@ -194,7 +194,9 @@ def train_spotter(
     ng_named = set(nongesture_classes)
     for r in recordings:
         ng_named |= set(r.meta.get("nongesture_classes", ()) or ())
-        ng_named |= set(r.meta.get("non_gesture_classes", ()) or ())  # the spelling of glove.datasets.uc2017
+        ng_named |= set(
+            r.meta.get("non_gesture_classes", ()) or ()
+        )  # the spelling of glove.datasets.uc2017
     held = []
     for run in ts.hold_runs():
         if run.label not in held and run.rows.size:

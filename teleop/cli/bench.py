@@ -17,7 +17,9 @@ DESCRIPTION = (
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("--quick", action="store_true", help="fewer repetitions; skip the full reproduction")
+    parser.add_argument(
+        "--quick", action="store_true", help="fewer repetitions; skip the full reproduction"
+    )
     add_common(parser, json_out=True)
 
 
@@ -33,10 +35,16 @@ def run(args) -> int:
         verdict = {True: "ok", False: "MISSED", None: ""}[r.passed]
         print(f"{r.name:<{width}}  {r.median:12.4g} {r.unit:<9} {target:<12} {verdict}")
     if args.json:
-        write_json(args.json, {
-            "quick": bool(args.quick),
-            "machine": {"python": sys.version.split()[0], "platform": platform.platform(),
-                        "processor": platform.machine()},
-            "results": [r.to_dict() for r in results],
-        })
+        write_json(
+            args.json,
+            {
+                "quick": bool(args.quick),
+                "machine": {
+                    "python": sys.version.split()[0],
+                    "platform": platform.platform(),
+                    "processor": platform.machine(),
+                },
+                "results": [r.to_dict() for r in results],
+            },
+        )
     return 1 if any(r.passed is False for r in results) else 0

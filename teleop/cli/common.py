@@ -31,7 +31,9 @@ INPUT_ERRORS: tuple[type[BaseException], ...] = (UsageError, GloveError, Spottin
 def add_common(parser, *, json_out: bool = False, quiet: bool = True) -> None:
     """Add the options every writing/long subcommand shares."""
     if json_out:
-        parser.add_argument("--json", metavar="PATH", type=Path, help="write a machine-readable summary here")
+        parser.add_argument(
+            "--json", metavar="PATH", type=Path, help="write a machine-readable summary here"
+        )
     if quiet:
         parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
 
@@ -76,7 +78,9 @@ def _default(obj):
 class Progress:
     """A one-line progress counter on stderr; silent when ``quiet`` or when stderr is not a terminal."""
 
-    def __init__(self, label: str, total: int | None = None, *, quiet: bool = False, every_s: float = 0.2):
+    def __init__(
+        self, label: str, total: int | None = None, *, quiet: bool = False, every_s: float = 0.2
+    ):
         self.label = label
         self.total = total
         self.enabled = not quiet and sys.stderr.isatty()
@@ -130,7 +134,9 @@ def positive_seconds(text: str) -> float:
     try:
         v = float(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive number of seconds, got {text!r}") from None
+        raise argparse.ArgumentTypeError(
+            f"expected a positive number of seconds, got {text!r}"
+        ) from None
     if not math.isfinite(v) or v <= 0:
         raise argparse.ArgumentTypeError(f"expected a positive number of seconds, got {text!r}")
     return v

@@ -55,9 +55,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="UC2017: iRprop+ epochs of our nets",
     )
     parser.add_argument(
-        "--ensemble", type=positive_int, default=3, metavar="N", help="UC2017: nets per ensemble in ours"
+        "--ensemble",
+        type=positive_int,
+        default=3,
+        metavar="N",
+        help="UC2017: nets per ensemble in ours",
     )
-    parser.add_argument("--seed", type=non_negative_int, default=0, metavar="N", help="UC2017: seed")
+    parser.add_argument(
+        "--seed", type=non_negative_int, default=0, metavar="N", help="UC2017: seed"
+    )
     add_common(parser, json_out=True, quiet=True)
 
 
@@ -76,8 +82,8 @@ def run(args: argparse.Namespace) -> int:
 def _run_model(args: argparse.Namespace) -> int:
     import time
 
-    from spotting.features import FeatureExtractor
     from spotting.evaluation.metrics import StreamMetrics, static_metrics, stream_metrics
+    from spotting.features import FeatureExtractor
     from spotting.spotter import Spotter
     from teleop.cli.train import load_recordings
 

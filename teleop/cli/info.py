@@ -25,9 +25,15 @@ counts as out of range: a bad sample or a bad calibration."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("file", type=Path, metavar="FILE", help="recording (.npz, .csv or .npz.partial folder)")
-    parser.add_argument("--recover", type=Path, metavar="OUT",
-                        help="for a .partial folder: write the recovered recording to OUT (.npz)")
+    parser.add_argument(
+        "file", type=Path, metavar="FILE", help="recording (.npz, .csv or .npz.partial folder)"
+    )
+    parser.add_argument(
+        "--recover",
+        type=Path,
+        metavar="OUT",
+        help="for a .partial folder: write the recovered recording to OUT (.npz)",
+    )
     add_common(parser, json_out=True, quiet=False)
 
 
@@ -48,8 +54,8 @@ def summarize(rec, path: Path | None = None, partial: bool = False) -> dict:
     """A JSON-ready summary of a :class:`~glove.io.recording.Recording`."""
     import numpy as np
 
-    from glove.layout import CHANNEL_NAMES, RANGE_HI_DEG, RANGE_LO_DEG
     from glove.io.recording import NO_LABEL, Phase
+    from glove.layout import CHANNEL_NAMES, RANGE_HI_DEG, RANGE_LO_DEG
 
     n = len(rec)
     margin = OUT_OF_RANGE_MARGIN * (RANGE_HI_DEG - RANGE_LO_DEG)
@@ -59,7 +65,11 @@ def summarize(rec, path: Path | None = None, partial: bool = False) -> dict:
     threshold = GAP_FACTOR * rec.period_s
     gap_idx = np.flatnonzero(dt > threshold) + 1
     labels, counts = np.unique(rec.label, return_counts=True)
-    classes = {rec.class_names[int(k)]: int(c) for k, c in zip(labels, counts, strict=True) if k != NO_LABEL}
+    classes = {
+        rec.class_names[int(k)]: int(c)
+        for k, c in zip(labels, counts, strict=True)
+        if k != NO_LABEL
+    }
     users, ucounts = np.unique(rec.user, return_counts=True)
     phases, pcounts = np.unique(rec.phase, return_counts=True)
     return {
@@ -79,7 +89,9 @@ def summarize(rec, path: Path | None = None, partial: bool = False) -> dict:
         "gaps": {
             "count": int(gap_idx.size),
             "threshold_s": threshold,
-            "missing_periods": int(np.sum(np.rint(dt[gap_idx - 1] / rec.period_s) - 1)) if gap_idx.size else 0,
+            "missing_periods": int(np.sum(np.rint(dt[gap_idx - 1] / rec.period_s) - 1))
+            if gap_idx.size
+            else 0,
             "first": [
                 {"index": int(i), "t_s": float(rec.t[i]), "step_s": float(dt[i - 1])}
                 for i in gap_idx[:MAX_GAPS_LISTED]
@@ -130,7 +142,8 @@ def format_summary(s: dict) -> str:
     if s["unlabelled"]:
         classes += f"; unlabelled: {s['unlabelled']}"
     lines = [
-        f"file       {s['file']}" + ("  (recovered from an interrupted recording)" if s["partial"] else ""),
+        f"file       {s['file']}"
+        + ("  (recovered from an interrupted recording)" if s["partial"] else ""),
         f"format     {s['format']} v{s['version']}, source {s['source']}",
         f"samples    {n}",
         f"duration   {s['duration_s']:.3f} s",
@@ -143,7 +156,11 @@ def format_summary(s: dict) -> str:
         f"phases     {_counts(s['phases'])}",
         f"button     pressed in {pressed} samples ({100 * pressed / n if n else 0:.1f} %)",
         f"bad        {s['out_of_range']['samples']} samples with an angle out of range"
-        + (f" ({_counts(s['out_of_range']['channels'], 6)})" if s["out_of_range"]["samples"] else "")
+        + (
+            f" ({_counts(s['out_of_range']['channels'], 6)})"
+            if s["out_of_range"]["samples"]
+            else ""
+        )
         + f"; {s['repeated_t']} repeated timestamps",
         f"raw bytes  {'yes' if s['has_raw'] else 'no'}; calibration {s['calibration_user']!r}",
     ]
@@ -158,8 +175,14 @@ def run(args: argparse.Namespace) -> int:
     rec, partial = load_any(args.file)
     if args.recover is not None:
         if not partial:
-            raise UsageError(f"--recover is for an interrupted recording's .partial folder, not {args.file}")
-        out = args.recover if args.recover.suffix == ".npz" else args.recover.with_name(args.recover.name + ".npz")
+            raise UsageError(
+                f"--recover is for an interrupted recording's .partial folder, not {args.file}"
+            )
+        out = (
+            args.recover
+            if args.recover.suffix == ".npz"
+            else args.recover.with_name(args.recover.name + ".npz")
+        )
         if out.exists():
             raise UsageError(f"--recover {out}: file exists; choose another name")
         rec.save(out)

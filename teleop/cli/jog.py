@@ -29,7 +29,9 @@ def _speed(text: str) -> float:
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a speed in m/s, got {text!r}") from None
     if not math.isfinite(v) or v <= 0 or v > 0.25:
-        raise argparse.ArgumentTypeError(f"expected 0 < speed <= 0.25 m/s (ISO 10218-1 reduced speed), got {text}")
+        raise argparse.ArgumentTypeError(
+            f"expected 0 < speed <= 0.25 m/s (ISO 10218-1 reduced speed), got {text}"
+        )
     return v
 
 
@@ -37,18 +39,37 @@ def _angular(text: str) -> float:
     try:
         v = float(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an angular speed in rad/s, got {text!r}") from None
+        raise argparse.ArgumentTypeError(
+            f"expected an angular speed in rad/s, got {text!r}"
+        ) from None
     if not math.isfinite(v) or v <= 0 or v > 2.0:
         raise argparse.ArgumentTypeError(f"expected 0 < angular speed <= 2 rad/s, got {text}")
     return v
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--commands", required=True, metavar="SCRIPT", help="e.g. 'X+ 1.0; STOP 0.5; VACUUM_ON 0'")
-    parser.add_argument("--mode", choices=("hold", "latched"), default="hold", help="hold-to-jog (default) or latched")
-    parser.add_argument("--speed", type=_speed, default=0.10, metavar="M_PER_S", help="TCP jog speed (default 0.10, max 0.25)")
     parser.add_argument(
-        "--angular-speed", type=_angular, default=0.5, metavar="RAD_PER_S", help="tool rotation speed (default 0.5)"
+        "--commands", required=True, metavar="SCRIPT", help="e.g. 'X+ 1.0; STOP 0.5; VACUUM_ON 0'"
+    )
+    parser.add_argument(
+        "--mode",
+        choices=("hold", "latched"),
+        default="hold",
+        help="hold-to-jog (default) or latched",
+    )
+    parser.add_argument(
+        "--speed",
+        type=_speed,
+        default=0.10,
+        metavar="M_PER_S",
+        help="TCP jog speed (default 0.10, max 0.25)",
+    )
+    parser.add_argument(
+        "--angular-speed",
+        type=_angular,
+        default=0.5,
+        metavar="RAD_PER_S",
+        help="tool rotation speed (default 0.5)",
     )
     parser.add_argument("--rrd", metavar="PATH", help="write a Rerun recording here")
     common.add_common(parser, json_out=True)
@@ -60,21 +81,32 @@ def run(args: argparse.Namespace) -> int:
     entries = parse_command_script(args.commands)
     total = script_duration_s(entries)
     if total <= 0:
-        raise UsageError("--commands: the script lasts 0 s; give at least one entry with a duration")
+        raise UsageError(
+            "--commands: the script lasts 0 s; give at least one entry with a duration"
+        )
     if total > MAX_SCRIPT_S:
-        raise UsageError(f"--commands: the script lasts {total:g} s, more than the {MAX_SCRIPT_S:g} s accepted")
+        raise UsageError(
+            f"--commands: the script lasts {total:g} s, more than the {MAX_SCRIPT_S:g} s accepted"
+        )
     if args.json is not None and not args.json.parent.is_dir():
         raise UsageError(f"--json {args.json}: folder {args.json.parent} does not exist")
 
     from teleop.control.jogging import JogConfig
-    from teleop.recording.recorder import Recorder
     from teleop.control.script_runner import run_script
+    from teleop.recording.recorder import Recorder
 
-    config = JogConfig(mode=args.mode, linear_speed_mps=args.speed, angular_speed_rps=args.angular_speed)
+    config = JogConfig(
+        mode=args.mode, linear_speed_mps=args.speed, angular_speed_rps=args.angular_speed
+    )
     progress = common.Progress("jog", quiet=args.quiet)
     wall = time.perf_counter()
     with Recorder(args.rrd) as rec:
-        result = run_script(entries, config=config, recorder=rec if args.rrd else None, on_tick=lambda k, n: progress.update())
+        result = run_script(
+            entries,
+            config=config,
+            recorder=rec if args.rrd else None,
+            on_tick=lambda k, n: progress.update(),
+        )
     wall = time.perf_counter() - wall
     progress.done()
     doc = result.to_json_dict()

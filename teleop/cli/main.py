@@ -16,7 +16,18 @@ import sys
 
 from teleop.cli.common import INPUT_ERRORS, TaskFailed
 
-SUBCOMMANDS = ("demo", "simulate", "info", "record", "train", "evaluate", "reproduce", "jog", "run", "bench")
+SUBCOMMANDS = (
+    "demo",
+    "simulate",
+    "info",
+    "record",
+    "train",
+    "evaluate",
+    "reproduce",
+    "jog",
+    "run",
+    "bench",
+)
 """In the order ``--help`` lists them; a name whose module does not exist yet is skipped."""
 
 
@@ -32,7 +43,9 @@ def build_parser() -> argparse.ArgumentParser:
         prog="glove-teleop",
         description="Data-glove gesture spotting (Neto et al.) driving a simulated MuJoCo robot cell.",
     )
-    parser.add_argument("-v", "--verbose", action="count", default=0, help="more log output (-vv for debug)")
+    parser.add_argument(
+        "-v", "--verbose", action="count", default=0, help="more log output (-vv for debug)"
+    )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
     for name in SUBCOMMANDS:
@@ -52,7 +65,9 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     level = logging.WARNING - 10 * min(args.verbose, 2)
-    logging.basicConfig(level=level, format="%(levelname)s %(name)s: %(message)s", stream=sys.stderr)
+    logging.basicConfig(
+        level=level, format="%(levelname)s %(name)s: %(message)s", stream=sys.stderr
+    )
     try:
         return int(args._run(args) or 0)
     except INPUT_ERRORS as exc:

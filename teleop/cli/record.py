@@ -23,18 +23,49 @@ logger = logging.getLogger(__name__)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--port", required=True, help="serial port of the glove (/dev/ttyUSB0, COM3)")
+    parser.add_argument(
+        "--port", required=True, help="serial port of the glove (/dev/ttyUSB0, COM3)"
+    )
     parser.add_argument("--out", required=True, type=Path, help="recording to write (.npz)")
-    parser.add_argument("--duration", type=common.positive_seconds, metavar="S", help="stop after S seconds of glove time")
-    parser.add_argument("--samples", type=common.positive_int, metavar="N", help="stop after N samples")
-    parser.add_argument("--calibration", type=Path, metavar="JSON", help="per-user calibration (default: the default)")
-    parser.add_argument("--user", type=int, default=0, metavar="ID", help="user id stored with every sample")
-    parser.add_argument("--timeout", type=common.positive_seconds, default=0.1, metavar="S",
-                        help="give up when no record arrives S seconds after one was due (default 0.1)")
-    parser.add_argument("--period", type=common.positive_seconds, default=0.015, metavar="S",
-                        help="sample period to command (default 0.015 = 15 ms)")
-    parser.add_argument("--chunk", type=common.positive_int, default=1000, metavar="N",
-                        help="flush to disk every N samples (default 1000)")
+    parser.add_argument(
+        "--duration",
+        type=common.positive_seconds,
+        metavar="S",
+        help="stop after S seconds of glove time",
+    )
+    parser.add_argument(
+        "--samples", type=common.positive_int, metavar="N", help="stop after N samples"
+    )
+    parser.add_argument(
+        "--calibration",
+        type=Path,
+        metavar="JSON",
+        help="per-user calibration (default: the default)",
+    )
+    parser.add_argument(
+        "--user", type=int, default=0, metavar="ID", help="user id stored with every sample"
+    )
+    parser.add_argument(
+        "--timeout",
+        type=common.positive_seconds,
+        default=0.1,
+        metavar="S",
+        help="give up when no record arrives S seconds after one was due (default 0.1)",
+    )
+    parser.add_argument(
+        "--period",
+        type=common.positive_seconds,
+        default=0.015,
+        metavar="S",
+        help="sample period to command (default 0.015 = 15 ms)",
+    )
+    parser.add_argument(
+        "--chunk",
+        type=common.positive_int,
+        default=1000,
+        metavar="N",
+        help="flush to disk every N samples (default 1000)",
+    )
     parser.add_argument("--force", action="store_true", help="overwrite OUT if it exists")
     add_common(parser, json_out=True)
 
@@ -59,17 +90,27 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"--json {args.json}: folder {args.json.parent} does not exist")
     calibration = Calibration.load(args.calibration) if args.calibration else Calibration.default()
 
-    glove = CyberGloveII(args.port, calibration, period_s=args.period, timeout_s=args.timeout,
-                         n_samples=args.samples)
+    glove = CyberGloveII(
+        args.port, calibration, period_s=args.period, timeout_s=args.timeout, n_samples=args.samples
+    )
     stopped_by = "end"
     end_t = 0.0  # glove time covered: last sample's t + one period
     failure: GloveError | None = None
     progress = Progress("record", total=args.samples, quiet=args.quiet)
     try:
         writer = RecordingWriter(
-            out, calibration=calibration, source=f"serial:{args.port}", period_s=glove.period_s,
-            user=args.user, chunk_samples=args.chunk, overwrite=args.force,
-            meta={"device": "CyberGlove II", "timeout_s": args.timeout, "commanded_period_s": args.period},
+            out,
+            calibration=calibration,
+            source=f"serial:{args.port}",
+            period_s=glove.period_s,
+            user=args.user,
+            chunk_samples=args.chunk,
+            overwrite=args.force,
+            meta={
+                "device": "CyberGlove II",
+                "timeout_s": args.timeout,
+                "commanded_period_s": args.period,
+            },
         )
     except BaseException:
         glove.close()
@@ -103,16 +144,22 @@ def run(args: argparse.Namespace) -> int:
     if failure is not None and n == 0:
         raise failure
     summary = {
-        "out": str(out), "port": args.port, "samples": n, "duration_s": end_t,
-        "period_s": glove.period_s, "dropped_bytes": glove.dropped_bytes,
-        "dropped_records": glove.dropped_records, "stopped_by": stopped_by,
+        "out": str(out),
+        "port": args.port,
+        "samples": n,
+        "duration_s": end_t,
+        "period_s": glove.period_s,
+        "dropped_bytes": glove.dropped_bytes,
+        "dropped_records": glove.dropped_records,
+        "stopped_by": stopped_by,
         "error": None if failure is None else str(failure),
     }
     if args.json is not None:
         write_json(args.json, summary)
     print(
         f"recorded {n} samples ({end_t:.3f} s of glove time) to {out}; dropped {glove.dropped_bytes} bytes, "
-        f"{glove.dropped_records} records" + ("; stopped by Ctrl-C" if stopped_by == "interrupt" else "")
+        f"{glove.dropped_records} records"
+        + ("; stopped by Ctrl-C" if stopped_by == "interrupt" else "")
     )
     if failure is not None:
         raise TaskFailed(f"{failure}; kept the {n} samples recorded so far in {out}")

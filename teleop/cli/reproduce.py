@@ -71,7 +71,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="training demonstrations per gesture (default: 20, as the paper)",
     )
     parser.add_argument(
-        "--seed", type=common.non_negative_int, default=0, metavar="N", help="master seed (default: 0)"
+        "--seed",
+        type=common.non_negative_int,
+        default=0,
+        metavar="N",
+        help="master seed (default: 0)",
     )
     parser.add_argument(
         "--configs",
@@ -138,10 +142,16 @@ def run(args: argparse.Namespace) -> int:
     for key, value in _sim_overrides(args.spotter, "--spotter").items():
         config, dot, field = key.partition(".")
         if not dot or not field:
-            raise UsageError(f"--spotter {key}={value}: expected CONFIG.FIELD=VALUE, e.g. paper.alpha=1.0")
+            raise UsageError(
+                f"--spotter {key}={value}: expected CONFIG.FIELD=VALUE, e.g. paper.alpha=1.0"
+            )
         spotter_overrides.append((config, field, value))
     settings = experiments.ExperimentSettings(
-        reps=args.reps, users=args.users, train_reps=args.train_reps, seed=args.seed, sim=sim,
+        reps=args.reps,
+        users=args.users,
+        train_reps=args.train_reps,
+        seed=args.seed,
+        sim=sim,
         spotter_overrides=tuple(spotter_overrides),
     )
     steps = len(args.tests) * len(args.configs) * settings.users

@@ -49,13 +49,17 @@ def parse_gestures(text: str) -> list[tuple[str | None, bool, float]]:
         if len(words) == 3:
             state = words[1].lower()
             if state not in ("on", "off"):
-                raise UsageError(f"{where}: expected the button state 'on' or 'off', got {words[1]!r}")
+                raise UsageError(
+                    f"{where}: expected the button state 'on' or 'off', got {words[1]!r}"
+                )
             button = state == "on"
         sec = words[-1].removesuffix("s")
         try:
             hold = float(sec)
         except ValueError:
-            raise UsageError(f"{where}: expected a hold time in seconds, got {words[-1]!r}") from None
+            raise UsageError(
+                f"{where}: expected a hold time in seconds, got {words[-1]!r}"
+            ) from None
         if not math.isfinite(hold) or hold <= 0:
             raise UsageError(f"{where}: expected a hold time > 0 s, got {words[-1]!r}")
         gesture = None if name.lower() == "rest" else name.upper()
@@ -67,22 +71,51 @@ def parse_gestures(text: str) -> list[tuple[str | None, bool, float]]:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
-        "--glove", required=True, metavar="SOURCE", help="sim, replay:FILE (a recording) or serial:PORT (a CyberGlove II)"
+        "--glove",
+        required=True,
+        metavar="SOURCE",
+        help="sim, replay:FILE (a recording) or serial:PORT (a CyberGlove II)",
     )
-    parser.add_argument("--model", required=True, type=Path, metavar="MODEL", help="a spotter saved by 'train'")
+    parser.add_argument(
+        "--model", required=True, type=Path, metavar="MODEL", help="a spotter saved by 'train'"
+    )
     parser.add_argument("--rrd", metavar="PATH", type=Path, help="write a Rerun recording here")
     parser.add_argument(
-        "--duration", type=common.positive_seconds, metavar="S", help="stop after S seconds of the sample clock"
+        "--duration",
+        type=common.positive_seconds,
+        metavar="S",
+        help="stop after S seconds of the sample clock",
     )
-    parser.add_argument("--mode", choices=("hold", "latched"), default="hold", help="hold-to-jog (default) or latched")
-    parser.add_argument("--command-map", type=Path, metavar="JSON", help="a command table (default: the paper's Table I)")
+    parser.add_argument(
+        "--mode",
+        choices=("hold", "latched"),
+        default="hold",
+        help="hold-to-jog (default) or latched",
+    )
+    parser.add_argument(
+        "--command-map",
+        type=Path,
+        metavar="JSON",
+        help="a command table (default: the paper's Table I)",
+    )
     what = parser.add_mutually_exclusive_group()
-    what.add_argument("--script", metavar="NAME", help="--glove sim: a named script (see 'simulate --help')")
     what.add_argument(
-        "--gestures", metavar="LIST", help=f"--glove sim: 'GESTURE [on|off] SECONDS; ...' (default {DEFAULT_GESTURES!r})"
+        "--script", metavar="NAME", help="--glove sim: a named script (see 'simulate --help')"
     )
-    parser.add_argument("--user", type=common.positive_int, default=1, help="--glove sim: simulated user id (default 1)")
-    parser.add_argument("--seed", type=common.non_negative_int, default=0, help="--glove sim: seed (default 0)")
+    what.add_argument(
+        "--gestures",
+        metavar="LIST",
+        help=f"--glove sim: 'GESTURE [on|off] SECONDS; ...' (default {DEFAULT_GESTURES!r})",
+    )
+    parser.add_argument(
+        "--user",
+        type=common.positive_int,
+        default=1,
+        help="--glove sim: simulated user id (default 1)",
+    )
+    parser.add_argument(
+        "--seed", type=common.non_negative_int, default=0, help="--glove sim: seed (default 0)"
+    )
     common.add_common(parser, json_out=True)
 
 
@@ -92,7 +125,9 @@ def _open_source(args: argparse.Namespace):
     kind, _, rest = spec.partition(":")
     kind = kind.lower()
     if kind in ("replay", "serial") and not rest:
-        raise UsageError(f"--glove {spec}: expected {kind}:{'FILE' if kind == 'replay' else 'PORT'}")
+        raise UsageError(
+            f"--glove {spec}: expected {kind}:{'FILE' if kind == 'replay' else 'PORT'}"
+        )
     if kind != "sim" and (args.script is not None or args.gestures is not None):
         raise UsageError("--script and --gestures are for --glove sim only")
     if kind == "sim" and not rest:
@@ -138,22 +173,30 @@ def run(args: argparse.Namespace) -> int:
     from teleop.commands.command import CommandMap
 
     spotter = Spotter.load(args.model)
-    cmap = CommandMap.from_json(args.command_map) if args.command_map is not None else CommandMap.paper()
+    cmap = (
+        CommandMap.from_json(args.command_map)
+        if args.command_map is not None
+        else CommandMap.paper()
+    )
     cmap.check_gestures(spotter.gesture_classes)  # names the missing gestures → exit 2
     source = _open_source(args)
     try:
-        from teleop.sim.cell import Cell
         from teleop.control.jogging import JogConfig, JogController
         from teleop.recording.recorder import Recorder
         from teleop.session import Session
+        from teleop.sim.cell import Cell
 
         cell = Cell()
         controller = JogController(cell, JogConfig(mode=args.mode))
         progress = common.Progress("run", quiet=args.quiet)
         with Recorder(args.rrd) as rec:
-            session = Session(source, spotter, cmap, controller, cell, recorder=rec if args.rrd else None)
+            session = Session(
+                source, spotter, cmap, controller, cell, recorder=rec if args.rrd else None
+            )
             try:
-                result = session.run(args.duration, progress=lambda n, total: _tick(progress, total))
+                result = session.run(
+                    args.duration, progress=lambda n, total: _tick(progress, total)
+                )
             except SerialGloveError as exc:
                 if progress.n == 0:
                     raise
@@ -173,7 +216,8 @@ def run(args: argparse.Namespace) -> int:
     print(
         f"run: {result.samples} samples, {result.sim_s:.2f} s simulated, {result.wall_s:.2f} s wall; "
         f"commands {runs}; final TCP ({pos}) m, attached {result.attached}, "
-        f"statuses {', '.join(result.statuses_seen) or 'none'}" + (" (interrupted)" if result.interrupted else ""),
+        f"statuses {', '.join(result.statuses_seen) or 'none'}"
+        + (" (interrupted)" if result.interrupted else ""),
         file=sys.stdout,
     )
     return 0

@@ -74,8 +74,8 @@ def load_recordings(paths: list[Path]):
 
 
 def run(args: argparse.Namespace) -> int:
-    from spotting.errors import SpottingError
     from spotting.config import SpotterConfig
+    from spotting.errors import SpottingError
     from spotting.training.pipeline import train_spotter
 
     out = args.out if args.out.suffix == ".npz" else args.out.with_name(args.out.name + ".npz")

@@ -4,4 +4,12 @@ from teleop.control.jogging import JogConfig, JogController, JogMode, JogStatus
 from teleop.control.script_runner import JogRun, run_script
 from teleop.control.trajectory import Trajectory
 
-__all__ = ["JogConfig", "JogController", "JogMode", "JogRun", "JogStatus", "Trajectory", "run_script"]
+__all__ = [
+    "JogConfig",
+    "JogController",
+    "JogMode",
+    "JogRun",
+    "JogStatus",
+    "Trajectory",
+    "run_script",
+]

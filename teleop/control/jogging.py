@@ -32,10 +32,10 @@ import mink
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from teleop.sim.arm_model import TCP_SITE, ArmModel
 from teleop.commands.command import Command
 from teleop.errors import TeleopError
 from teleop.frames import matrix_to_quat
+from teleop.sim.arm_model import TCP_SITE, ArmModel
 
 __all__ = ["MAX_JOG_SPEED_MPS", "JogConfig", "JogController", "JogMode", "JogStatus", "Motion"]
 
@@ -159,10 +159,15 @@ class JogConfig:
             try:
                 object.__setattr__(self, "mode", JogMode(self.mode.lower()))
             except ValueError:
-                raise TeleopError(f"JogConfig.mode: expected 'hold' or 'latched', got {self.mode!r}") from None
+                raise TeleopError(
+                    f"JogConfig.mode: expected 'hold' or 'latched', got {self.mode!r}"
+                ) from None
         if not isinstance(self.mode, JogMode):
             raise TeleopError(f"JogConfig.mode: expected a JogMode, got {self.mode!r}")
-        if not (math.isfinite(self.linear_speed_mps) and 0.0 < self.linear_speed_mps <= MAX_JOG_SPEED_MPS):
+        if not (
+            math.isfinite(self.linear_speed_mps)
+            and 0.0 < self.linear_speed_mps <= MAX_JOG_SPEED_MPS
+        ):
             raise TeleopError(
                 f"JogConfig.linear_speed_mps: expected 0 < speed <= {MAX_JOG_SPEED_MPS} m/s "
                 f"(ISO 10218-1 reduced speed), got {self.linear_speed_mps!r}"
@@ -183,16 +188,25 @@ class JogConfig:
         )
         for name in positive:
             v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
+            if (
+                isinstance(v, bool)
+                or not isinstance(v, (int, float))
+                or not math.isfinite(v)
+                or v <= 0
+            ):
                 raise TeleopError(f"JogConfig.{name}: expected a finite number > 0, got {v!r}")
         if self.angular_speed_rps > 2.0:
-            raise TeleopError(f"JogConfig.angular_speed_rps: expected at most 2 rad/s, got {self.angular_speed_rps!r}")
+            raise TeleopError(
+                f"JogConfig.angular_speed_rps: expected at most 2 rad/s, got {self.angular_speed_rps!r}"
+            )
         if self.hold_fresh_s > self.hold_timeout_s:
             raise TeleopError(
                 f"JogConfig: expected hold_fresh_s <= hold_timeout_s, got {self.hold_fresh_s!r} and {self.hold_timeout_s!r}"
             )
         if not 0.0 < self.joint_speed_fraction <= 1.0:
-            raise TeleopError(f"JogConfig.joint_speed_fraction: expected (0, 1], got {self.joint_speed_fraction!r}")
+            raise TeleopError(
+                f"JogConfig.joint_speed_fraction: expected (0, 1], got {self.joint_speed_fraction!r}"
+            )
         if not 1.0 < self.singularity_decelerate_cond < self.singularity_halt_cond:
             raise TeleopError(
                 "JogConfig: expected 1 < singularity_decelerate_cond < singularity_halt_cond, got "
@@ -208,7 +222,9 @@ class JogConfig:
         lo = _vec3(self.fence_lower_m, "fence_lower_m")
         hi = _vec3(self.fence_upper_m, "fence_upper_m")
         if not all(a < b for a, b in zip(lo, hi, strict=True)):
-            raise TeleopError(f"JogConfig: expected fence_lower_m < fence_upper_m on every axis, got {lo} and {hi}")
+            raise TeleopError(
+                f"JogConfig: expected fence_lower_m < fence_upper_m on every axis, got {lo} and {hi}"
+            )
         object.__setattr__(self, "fence_lower_m", lo)
         object.__setattr__(self, "fence_upper_m", hi)
 
@@ -265,18 +281,30 @@ class JogController:
             :meth:`step` advances by its ``dt_s``.
     """
 
-    def __init__(self, cell, config: JogConfig | None = None, *, arm: ArmModel | None = None, t0_s: float = 0.0) -> None:
+    def __init__(
+        self,
+        cell,
+        config: JogConfig | None = None,
+        *,
+        arm: ArmModel | None = None,
+        t0_s: float = 0.0,
+    ) -> None:
         self.cell = cell
         self.config = config or JogConfig()
         self.arm = arm or ArmModel()
         cfg = self.config
         model = self.arm.model
         self.configuration = mink.Configuration(model)
-        self.frame_task = mink.FrameTask(TCP_SITE, "site", position_cost=1.0, orientation_cost=1.0, lm_damping=0.0)
+        self.frame_task = mink.FrameTask(
+            TCP_SITE, "site", position_cost=1.0, orientation_cost=1.0, lm_damping=0.0
+        )
         self.damping_task = mink.DampingTask(model, cost=cfg.damping_task_cost)
         self.tasks = [self.frame_task, self.damping_task]
         self._joint_speed_limit = self.arm.max_speed_rps * cfg.joint_speed_fraction
-        speeds = {n: float(s) * cfg.joint_speed_fraction for n, s in zip(self.arm.joint_names, self.arm.max_speed_rps, strict=True)}
+        speeds = {
+            n: float(s) * cfg.joint_speed_fraction
+            for n, s in zip(self.arm.joint_names, self.arm.max_speed_rps, strict=True)
+        }
         self.collision_limit = mink.CollisionAvoidanceLimit(
             model,
             geom_pairs=[(list(self.arm.arm_geom_ids), list(self.arm.obstacle_geom_ids))],
@@ -286,7 +314,9 @@ class JogController:
             collision_detection_distance=cfg.collision_stop_distance_m,
         )
         self.limits = [
-            mink.ConfigurationLimit(model, gain=0.95, min_distance_from_limits=cfg.joint_margin_rad),
+            mink.ConfigurationLimit(
+                model, gain=0.95, min_distance_from_limits=cfg.joint_margin_rad
+            ),
             mink.VelocityLimit(model, speeds),
             self.collision_limit,
         ]
@@ -373,7 +403,9 @@ class JogController:
             return
         elif cmd is Command.SAVE_POSE:
             self.saved_poses.append((self.p_target.copy(), self.r_target.copy()))
-            log.info("saved pose %d at %s", len(self.saved_poses), np.round(self.p_target, 4).tolist())
+            log.info(
+                "saved pose %d at %s", len(self.saved_poses), np.round(self.p_target, 4).tolist()
+            )
         elif cmd is Command.VACUUM_ON:
             self.last_suction = self.cell.suction_on()
             if not self.last_suction:
@@ -390,7 +422,9 @@ class JogController:
             return zero, zero
         if cfg.mode is JogMode.HOLD and self.t - self._last_arrival_s > cfg.hold_timeout_s:
             if not self._timed_out:
-                log.info("hold-to-jog: no command for %.3f s, halting", self.t - self._last_arrival_s)
+                log.info(
+                    "hold-to-jog: no command for %.3f s, halting", self.t - self._last_arrival_s
+                )
             self._timed_out = True
             self.motion = Motion.IDLE
             self.jog_command = None
@@ -449,10 +483,17 @@ class JogController:
     def _solve(self, p: NDArray, r: NDArray, dt_s: float) -> NDArray | None:
         """Joint velocity [rad/s] that takes the TCP towards pose (p, r), or None when the QP fails."""
         self.configuration.update(self.q)
-        self.frame_task.set_target(mink.SE3.from_rotation_and_translation(mink.SO3.from_matrix(r), p))
+        self.frame_task.set_target(
+            mink.SE3.from_rotation_and_translation(mink.SO3.from_matrix(r), p)
+        )
         try:
             return mink.solve_ik(
-                self.configuration, self.tasks, dt_s, solver="daqp", damping=self.config.ik_damping, limits=self.limits
+                self.configuration,
+                self.tasks,
+                dt_s,
+                solver="daqp",
+                damping=self.config.ik_damping,
+                limits=self.limits,
             )
         except mink.NoSolutionFound:
             return None
@@ -489,7 +530,9 @@ class JogController:
 
         # near a singularity the joint speeds a twist needs grow without bound: scale the twist so that no
         # joint needs more than 90 % of its speed limit, so that the QP's VelocityLimit never bends the path
-        qd_free = np.linalg.lstsq(self.arm.jacobian(self.q), np.concatenate([self.v, self.w]), rcond=None)[0]
+        qd_free = np.linalg.lstsq(
+            self.arm.jacobian(self.q), np.concatenate([self.v, self.w]), rcond=None
+        )[0]
         need = np.abs(qd_free) / (0.9 * self._joint_speed_limit)
         pre = 1.0 / float(need.max()) if need.max() > 1.0 else 1.0
         if pre < 1.0:
@@ -510,8 +553,12 @@ class JogController:
         scale = self._joint_brake_scale(qd, flags)
         cond_new = self.arm.condition_number(q_new)
         if cond_new > cfg.singularity_decelerate_cond and cond_new > self.cond:
-            s = (cfg.singularity_halt_cond - cond_new) / (cfg.singularity_halt_cond - cfg.singularity_decelerate_cond)
-            if s <= _HALT_SCALE:  # the slowdown has all but stopped the arm: call it a halt, and hold
+            s = (cfg.singularity_halt_cond - cond_new) / (
+                cfg.singularity_halt_cond - cfg.singularity_decelerate_cond
+            )
+            if (
+                s <= _HALT_SCALE
+            ):  # the slowdown has all but stopped the arm: call it a halt, and hold
                 flags.add(JogStatus.HALT_SINGULARITY)
                 s = 0.0
             else:
@@ -522,7 +569,9 @@ class JogController:
         if d_new < d_slow:
             d_now = self.arm.min_obstacle_distance(self.q, d_slow)
             if d_new < d_now:
-                s = (d_new - cfg.collision_stop_distance_m) / (d_slow - cfg.collision_stop_distance_m)
+                s = (d_new - cfg.collision_stop_distance_m) / (
+                    d_slow - cfg.collision_stop_distance_m
+                )
                 flags.add(JogStatus.COLLISION)
                 scale = min(scale, max(0.0, s))
         if scale > 0.0 and self._pushes_joint_bound(p_new, r_new, dt_s):
@@ -548,7 +597,12 @@ class JogController:
                 why = JogStatus.COLLISION
             else:
                 why = JogStatus.HALT_SINGULARITY
-            log.info("IK misses the target by %.2f mm / %.2f deg: %s", err_p * 1e3, math.degrees(err_r), why.name)
+            log.info(
+                "IK misses the target by %.2f mm / %.2f deg: %s",
+                err_p * 1e3,
+                math.degrees(err_r),
+                why.name,
+            )
             self._halt(flags, why)
             self._finish(flags)
             return self.q.copy()

@@ -18,11 +18,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from glove.layout import SAMPLE_PERIOD_S
-from teleop.sim.cell import Cell
-from teleop.commands.script import ScriptEntry, script_duration_s
 from teleop.commands.command import Command
-from teleop.errors import TeleopError
+from teleop.commands.script import ScriptEntry, script_duration_s
 from teleop.control.jogging import JogConfig, JogController, JogStatus
+from teleop.errors import TeleopError
+from teleop.sim.cell import Cell
 
 __all__ = ["CONTROL_PERIOD_S", "JogRun", "arrivals", "run_script"]
 
@@ -32,7 +32,9 @@ CONTROL_PERIOD_S = 0.01
 _EPS_S = 1e-9
 
 
-def arrivals(entries: Sequence[ScriptEntry], sample_period_s: float = SAMPLE_PERIOD_S) -> list[tuple[float, int, Command]]:
+def arrivals(
+    entries: Sequence[ScriptEntry], sample_period_s: float = SAMPLE_PERIOD_S
+) -> list[tuple[float, int, Command]]:
     """When each command arrives: ``(t_s, entry index, command)``, in time order."""
     out: list[tuple[float, int, Command]] = []
     start = 0.0

@@ -54,10 +54,14 @@ class Trajectory:
     attached: tuple[str, ...]
 
     @classmethod
-    def from_run(cls, run, *, linear_speed_mps: float, angular_speed_rps: float, decimate: int = 5) -> Trajectory:
+    def from_run(
+        cls, run, *, linear_speed_mps: float, angular_speed_rps: float, decimate: int = 5
+    ) -> Trajectory:
         """Keep every ``decimate``-th tick of a :class:`~teleop.control.script_runner.JogRun` (and the last)."""
         if not isinstance(decimate, int) or decimate < 1:
-            raise TeleopError(f"Trajectory.from_run: decimate must be an integer >= 1, got {decimate!r}")
+            raise TeleopError(
+                f"Trajectory.from_run: decimate must be an integer >= 1, got {decimate!r}"
+            )
         n = len(run.t_s)
         idx = np.unique(np.r_[np.arange(decimate - 1, n, decimate), n - 1])
         return cls(
@@ -79,37 +83,54 @@ class Trajectory:
         from teleop.control.jogging import JogConfig
         from teleop.control.script_runner import run_script
 
-        cfg = JogConfig(mode=self.mode, linear_speed_mps=self.linear_speed_mps, angular_speed_rps=self.angular_speed_rps)
+        cfg = JogConfig(
+            mode=self.mode,
+            linear_speed_mps=self.linear_speed_mps,
+            angular_speed_rps=self.angular_speed_rps,
+        )
         run = run_script(parse_command_script(self.script), config=cfg)
         return Trajectory.from_run(
-            run, linear_speed_mps=self.linear_speed_mps, angular_speed_rps=self.angular_speed_rps, decimate=self.decimate
+            run,
+            linear_speed_mps=self.linear_speed_mps,
+            angular_speed_rps=self.angular_speed_rps,
+            decimate=self.decimate,
         )
 
     def differences(self, other: Trajectory, tol: Tolerance | None = None) -> list[str]:
         """What differs from ``other`` beyond ``tol`` (empty when they agree)."""
         tol = tol or Tolerance()
         out = []
-        if self.t_s.shape != other.t_s.shape or not np.allclose(self.t_s, other.t_s, rtol=0, atol=1e-9):
+        if self.t_s.shape != other.t_s.shape or not np.allclose(
+            self.t_s, other.t_s, rtol=0, atol=1e-9
+        ):
             return [f"time base differs: {self.t_s.shape[0]} rows vs {other.t_s.shape[0]}"]
         dp = np.linalg.norm(self.tcp_pos_m - other.tcp_pos_m, axis=1)
         if dp.max() > tol.pos_m:
             i = int(dp.argmax())
-            out.append(f"TCP position differs by {dp[i] * 1e3:.4f} mm at t = {self.t_s[i]:.2f} s (tolerance {tol.pos_m * 1e3} mm)")
+            out.append(
+                f"TCP position differs by {dp[i] * 1e3:.4f} mm at t = {self.t_s[i]:.2f} s (tolerance {tol.pos_m * 1e3} mm)"
+            )
         dots = np.clip(np.abs(np.sum(self.tcp_quat_wxyz * other.tcp_quat_wxyz, axis=1)), 0.0, 1.0)
         ang = 2.0 * np.arccos(dots)
         if ang.max() > tol.angle_rad:
             i = int(ang.argmax())
-            out.append(f"TCP orientation differs by {ang[i]:.2e} rad at t = {self.t_s[i]:.2f} s (tolerance {tol.angle_rad})")
+            out.append(
+                f"TCP orientation differs by {ang[i]:.2e} rad at t = {self.t_s[i]:.2f} s (tolerance {tol.angle_rad})"
+            )
         dq = np.abs(self.q_rad - other.q_rad).max(axis=1)
         if dq.max() > tol.q_rad:
             i = int(dq.argmax())
-            out.append(f"joint angles differ by {dq[i]:.2e} rad at t = {self.t_s[i]:.2f} s (tolerance {tol.q_rad})")
+            out.append(
+                f"joint angles differ by {dq[i]:.2e} rad at t = {self.t_s[i]:.2f} s (tolerance {tol.q_rad})"
+            )
         for name in ("status", "attached"):
             a, b = getattr(self, name), getattr(other, name)
             bad = [i for i, (x, y) in enumerate(zip(a, b, strict=True)) if x != y]
             if bad:
                 i = bad[0]
-                out.append(f"{name} differs at t = {self.t_s[i]:.2f} s: {a[i]!r} vs {b[i]!r} ({len(bad)} rows)")
+                out.append(
+                    f"{name} differs at t = {self.t_s[i]:.2f} s: {a[i]!r} vs {b[i]!r} ({len(bad)} rows)"
+                )
         return out
 
     def save(self, path: str | os.PathLike) -> None:
@@ -154,13 +175,26 @@ class Trajectory:
         except (OSError, ValueError) as exc:
             raise TeleopError(f"trajectory {path}: cannot read it as .npz ({exc})") from None
         if str(d.get("format", "")) != TRAJECTORY_FORMAT:
-            raise TeleopError(f"trajectory {path}: expected format {TRAJECTORY_FORMAT!r}, got {str(d.get('format'))!r}")
+            raise TeleopError(
+                f"trajectory {path}: expected format {TRAJECTORY_FORMAT!r}, got {str(d.get('format'))!r}"
+            )
         if int(d.get("version", -1)) != TRAJECTORY_VERSION:
-            raise TeleopError(f"trajectory {path}: expected version {TRAJECTORY_VERSION}, got {d.get('version')}")
-        need = {"t_s": 1, "tcp_pos_m": 2, "tcp_quat_wxyz": 2, "q_rad": 2, "status": 1, "attached": 1}
+            raise TeleopError(
+                f"trajectory {path}: expected version {TRAJECTORY_VERSION}, got {d.get('version')}"
+            )
+        need = {
+            "t_s": 1,
+            "tcp_pos_m": 2,
+            "tcp_quat_wxyz": 2,
+            "q_rad": 2,
+            "status": 1,
+            "attached": 1,
+        }
         for k, nd in need.items():
             if k not in d or d[k].ndim != nd or len(d[k]) != len(d.get("t_s", [])):
-                raise TeleopError(f"trajectory {path}: field {k!r} missing or not {nd}-D with one row per time")
+                raise TeleopError(
+                    f"trajectory {path}: field {k!r} missing or not {nd}-D with one row per time"
+                )
         return cls(
             script=str(d["script"]),
             mode=str(d["mode"]),

@@ -55,7 +55,15 @@ ARM_MOVING_GEOMS = (
 )
 """Arm geoms that can approach the table (the base and the J1 column cannot)."""
 
-OBSTACLE_GEOMS = ("floor", "table_top", "tray_floor", "tray_rim_xp", "tray_rim_xn", "tray_rim_yp", "tray_rim_yn")
+OBSTACLE_GEOMS = (
+    "floor",
+    "table_top",
+    "tray_floor",
+    "tray_rim_xp",
+    "tray_rim_xn",
+    "tray_rim_yp",
+    "tray_rim_yn",
+)
 """Static geoms the arm must keep clear of (collision slowdown and mink's CollisionAvoidanceLimit)."""
 
 
@@ -69,7 +77,9 @@ def load_model(name: str | Path) -> mujoco.MjModel:
     if not path.is_absolute() and not path.exists():
         path = MODELS_DIR / path
     if not path.is_file():
-        raise ModelError(f"MJCF file {path} not found (expected the models/ folder at {MODELS_DIR})")
+        raise ModelError(
+            f"MJCF file {path} not found (expected the models/ folder at {MODELS_DIR})"
+        )
     try:
         return mujoco.MjModel.from_xml_path(str(path))
     except ValueError as exc:
@@ -99,19 +109,27 @@ class ArmModel:
         self.model = load_model(path)
         where = f"arm model {path}"
         if self.model.nq != len(ARM_JOINTS) or self.model.nv != len(ARM_JOINTS):
-            raise ModelError(f"{where}: expected exactly the 6 arm joints (nq = nv = 6), got nq {self.model.nq}")
+            raise ModelError(
+                f"{where}: expected exactly the 6 arm joints (nq = nv = 6), got nq {self.model.nq}"
+            )
         self.data = mujoco.MjData(self.model)
         self.joint_ids = require_names(self.model, mujoco.mjtObj.mjOBJ_JOINT, ARM_JOINTS, where)
         self.tcp_site_id = require_names(self.model, mujoco.mjtObj.mjOBJ_SITE, [TCP_SITE], where)[0]
-        self.arm_geom_ids = require_names(self.model, mujoco.mjtObj.mjOBJ_GEOM, ARM_MOVING_GEOMS, where)
-        self.obstacle_geom_ids = require_names(self.model, mujoco.mjtObj.mjOBJ_GEOM, OBSTACLE_GEOMS, where)
+        self.arm_geom_ids = require_names(
+            self.model, mujoco.mjtObj.mjOBJ_GEOM, ARM_MOVING_GEOMS, where
+        )
+        self.obstacle_geom_ids = require_names(
+            self.model, mujoco.mjtObj.mjOBJ_GEOM, OBSTACLE_GEOMS, where
+        )
         key = require_names(self.model, mujoco.mjtObj.mjOBJ_KEY, [HOME_KEY], where)[0]
         self.home_q: NDArray[np.float64] = self.model.key_qpos[key].copy()
         self.q_lower = self.model.jnt_range[self.joint_ids, 0].copy()
         self.q_upper = self.model.jnt_range[self.joint_ids, 1].copy()
         num = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_NUMERIC, SPEED_NUMERIC)
         if num < 0 or self.model.numeric_size[num] != 6:
-            raise ModelError(f"{where}: expected a 6-value <numeric name={SPEED_NUMERIC!r}> (joint speeds, rad/s)")
+            raise ModelError(
+                f"{where}: expected a 6-value <numeric name={SPEED_NUMERIC!r}> (joint speeds, rad/s)"
+            )
         adr = self.model.numeric_adr[num]
         self.max_speed_rps: NDArray[np.float64] = self.model.numeric_data[adr : adr + 6].copy()
         self._jacp = np.zeros((3, 6))
@@ -132,7 +150,9 @@ class ArmModel:
     def fk(self, q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """TCP pose at ``q``: position [m] and rotation matrix (3, 3), world frame."""
         self._forward(q)
-        return self.data.site_xpos[self.tcp_site_id].copy(), self.data.site_xmat[self.tcp_site_id].reshape(3, 3).copy()
+        return self.data.site_xpos[self.tcp_site_id].copy(), self.data.site_xmat[
+            self.tcp_site_id
+        ].reshape(3, 3).copy()
 
     def jacobian(self, q: ArrayLike) -> NDArray[np.float64]:
         """The 6x6 TCP Jacobian at ``q``: rows linear [m/rad] then angular [1], world axes, at the TCP."""

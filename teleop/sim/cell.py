@@ -9,8 +9,17 @@ import mujoco
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from teleop.sim.arm_model import ARM_ACTUATORS, ARM_JOINTS, CUP_GEOM, HOME_KEY, TCP_SITE, TOOL_BODY, load_model, require_names
 from teleop.errors import ModelError
+from teleop.sim.arm_model import (
+    ARM_ACTUATORS,
+    ARM_JOINTS,
+    CUP_GEOM,
+    HOME_KEY,
+    TCP_SITE,
+    TOOL_BODY,
+    load_model,
+    require_names,
+)
 from teleop.sim.suction import BoxHandle, Suction, SuctionConfig, SuctionResult
 
 __all__ = ["BOX_NAMES", "Cell"]
@@ -32,25 +41,44 @@ class Cell:
         suction: the grip test (:class:`~teleop.sim.suction.SuctionConfig`).
     """
 
-    def __init__(self, path: str | Path = "cell.xml", *, suction: SuctionConfig | None = None) -> None:
+    def __init__(
+        self, path: str | Path = "cell.xml", *, suction: SuctionConfig | None = None
+    ) -> None:
         self.model = load_model(path)
         self.data = mujoco.MjData(self.model)
         where = f"cell model {path}"
         joints = require_names(self.model, mujoco.mjtObj.mjOBJ_JOINT, ARM_JOINTS, where)
         self.arm_qpos_adr = self.model.jnt_qposadr[joints].copy()
         self.arm_dof_adr = self.model.jnt_dofadr[joints].copy()
-        self.actuator_ids = np.array(require_names(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, ARM_ACTUATORS, where))
+        self.actuator_ids = np.array(
+            require_names(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, ARM_ACTUATORS, where)
+        )
         self.tcp_site_id = require_names(self.model, mujoco.mjtObj.mjOBJ_SITE, [TCP_SITE], where)[0]
-        self.tray_site_id = require_names(self.model, mujoco.mjtObj.mjOBJ_SITE, [TRAY_SITE], where)[0]
+        self.tray_site_id = require_names(self.model, mujoco.mjtObj.mjOBJ_SITE, [TRAY_SITE], where)[
+            0
+        ]
         self.home_key_id = require_names(self.model, mujoco.mjtObj.mjOBJ_KEY, [HOME_KEY], where)[0]
         tool = require_names(self.model, mujoco.mjtObj.mjOBJ_BODY, [TOOL_BODY], where)[0]
         cup = require_names(self.model, mujoco.mjtObj.mjOBJ_GEOM, [CUP_GEOM], where)[0]
         bodies = require_names(self.model, mujoco.mjtObj.mjOBJ_BODY, BOX_NAMES, where)
-        geoms = require_names(self.model, mujoco.mjtObj.mjOBJ_GEOM, [f"{n}_geom" for n in BOX_NAMES], where)
-        eqs = require_names(self.model, mujoco.mjtObj.mjOBJ_EQUALITY, [f"suction_{n}" for n in BOX_NAMES], where)
-        self._boxes = {n: BoxHandle(n, b, g, e) for n, b, g, e in zip(BOX_NAMES, bodies, geoms, eqs, strict=True)}
+        geoms = require_names(
+            self.model, mujoco.mjtObj.mjOBJ_GEOM, [f"{n}_geom" for n in BOX_NAMES], where
+        )
+        eqs = require_names(
+            self.model, mujoco.mjtObj.mjOBJ_EQUALITY, [f"suction_{n}" for n in BOX_NAMES], where
+        )
+        self._boxes = {
+            n: BoxHandle(n, b, g, e)
+            for n, b, g, e in zip(BOX_NAMES, bodies, geoms, eqs, strict=True)
+        }
         self.suction = Suction(
-            self.model, self.data, tool_body=tool, cup_geom=cup, tcp_site=self.tcp_site_id, boxes=self._boxes, config=suction
+            self.model,
+            self.data,
+            tool_body=tool,
+            cup_geom=cup,
+            tcp_site=self.tcp_site_id,
+            boxes=self._boxes,
+            config=suction,
         )
         self._eq_data0 = self.model.eq_data.copy()
         self.reset()
@@ -112,7 +140,10 @@ class Cell:
 
     def box_poses(self) -> dict[str, tuple[NDArray[np.float64], NDArray[np.float64]]]:
         """Every box's pose: name → (position [m], quaternion wxyz)."""
-        return {n: (self.data.xpos[b.body_id].copy(), self.data.xquat[b.body_id].copy()) for n, b in self._boxes.items()}
+        return {
+            n: (self.data.xpos[b.body_id].copy(), self.data.xquat[b.body_id].copy())
+            for n, b in self._boxes.items()
+        }
 
     def tray_position(self) -> NDArray[np.float64]:
         """The centre of the tray's floor [m]."""

@@ -39,9 +39,13 @@ class SuctionConfig:
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.max_gap_m) and 0.0 <= self.max_gap_m <= 0.05):
-            raise TeleopError(f"SuctionConfig.max_gap_m: expected 0..0.05 m, got {self.max_gap_m!r}")
+            raise TeleopError(
+                f"SuctionConfig.max_gap_m: expected 0..0.05 m, got {self.max_gap_m!r}"
+            )
         if not (math.isfinite(self.max_tilt_rad) and 0.0 < self.max_tilt_rad <= math.pi / 2):
-            raise TeleopError(f"SuctionConfig.max_tilt_rad: expected (0, pi/2] rad, got {self.max_tilt_rad!r}")
+            raise TeleopError(
+                f"SuctionConfig.max_tilt_rad: expected (0, pi/2] rad, got {self.max_tilt_rad!r}"
+            )
 
 
 @dataclass(frozen=True)
@@ -114,7 +118,9 @@ class Suction:
             if model.eq_type[b.eq_id] != mujoco.mjtEq.mjEQ_WELD:
                 raise TeleopError(f"suction: box {b.name!r}: equality {b.eq_id} is not a weld")
             if model.eq_obj1id[b.eq_id] != tool_body or model.eq_obj2id[b.eq_id] != b.body_id:
-                raise TeleopError(f"suction: weld of box {b.name!r} must join the tool (body1) and the box (body2)")
+                raise TeleopError(
+                    f"suction: weld of box {b.name!r} must join the tool (body1) and the box (body2)"
+                )
 
     def attached(self) -> str | None:
         """The box held by the vacuum, or None."""
@@ -128,7 +134,10 @@ class Suction:
         cfg = self.config
         gap = mujoco.mj_geomDistance(self.model, self.data, self.cup_geom, b.geom_id, 0.05, None)
         if gap > cfg.max_gap_m:
-            return gap, f"{b.name} is {gap * 1000:.1f} mm from the cup (grips within {cfg.max_gap_m * 1000:.1f} mm)"
+            return (
+                gap,
+                f"{b.name} is {gap * 1000:.1f} mm from the cup (grips within {cfg.max_gap_m * 1000:.1f} mm)",
+            )
         tool_axis = self.data.site_xmat[self.tcp_site].reshape(3, 3)[:, 2]
         r = self.data.geom_xmat[b.geom_id].reshape(3, 3)
         dots = r.T @ tool_axis
@@ -136,7 +145,10 @@ class Suction:
         # the face normal pointing out of the box towards the cup is opposite to the tool axis
         tilt = math.acos(min(1.0, abs(float(dots[k]))))
         if tilt > cfg.max_tilt_rad:
-            return gap, f"{b.name}: cup axis {math.degrees(tilt):.1f} deg off the face normal (max {math.degrees(cfg.max_tilt_rad):.0f})"
+            return (
+                gap,
+                f"{b.name}: cup axis {math.degrees(tilt):.1f} deg off the face normal (max {math.degrees(cfg.max_tilt_rad):.0f})",
+            )
         local = r.T @ (self.data.site_xpos[self.tcp_site] - self.data.geom_xpos[b.geom_id])
         half = self.model.geom_size[b.geom_id]
         if np.sign(local[k]) != -np.sign(dots[k]):

@@ -3,13 +3,10 @@
 from __future__ import annotations
 
 import json
-import sys
-from pathlib import Path
 
 import pytest
 
 from teleop.cli.main import main
-
 from tests.support import uc2017_synth as _uc2017_synth
 
 

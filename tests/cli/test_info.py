@@ -3,19 +3,17 @@
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from tests.support.glove_fixtures import simple_recording
-
+from glove.datasets.uc2017 import load_uc2017, to_recording  # noqa: E402
 from glove.io.csv_io import save_csv  # noqa: E402
 from glove.io.recording import Recording  # noqa: E402
 from glove.io.recording_writer import RecordingWriter  # noqa: E402
-from glove.datasets.uc2017 import default_path, load_uc2017, to_recording  # noqa: E402
 from teleop.cli.main import main  # noqa: E402
+from tests.support.glove_fixtures import simple_recording
 
 
 def _jittery(tmp_path) -> Path:
@@ -23,9 +21,20 @@ def _jittery(tmp_path) -> Path:
     t = base.t.copy()
     t[50:] += 0.045  # 3 periods missing before sample 50
     t[10] += 0.002
-    rec = Recording(t=t, angles=base.angles, button=base.button, label=base.label, phase=base.phase,
-                    user=np.r_[np.full(60, 1), np.full(40, 2)], class_names=base.class_names,
-                    calibration=base.calibration, source="test", raw=base.raw, dropped_bytes=7, dropped_records=3)
+    rec = Recording(
+        t=t,
+        angles=base.angles,
+        button=base.button,
+        label=base.label,
+        phase=base.phase,
+        user=np.r_[np.full(60, 1), np.full(40, 2)],
+        class_names=base.class_names,
+        calibration=base.calibration,
+        source="test",
+        raw=base.raw,
+        dropped_bytes=7,
+        dropped_records=3,
+    )
     return rec.save(tmp_path / "j.npz")
 
 
@@ -39,7 +48,9 @@ def test_summary_fields(tmp_path, capsys):
     dt = np.diff(np.load(path)["t"])
     assert s["jitter_s"] == pytest.approx(float(np.std(dt)))
     assert s["gaps"]["count"] == 1 and s["gaps"]["missing_periods"] == 3
-    assert s["gaps"]["first"] == [{"index": 50, "t_s": pytest.approx(50 * 0.015 + 0.045), "step_s": pytest.approx(0.06)}]
+    assert s["gaps"]["first"] == [
+        {"index": 50, "t_s": pytest.approx(50 * 0.015 + 0.045), "step_s": pytest.approx(0.06)}
+    ]
     assert s["classes"] == {"fist": 50, "open": 25} and s["unlabelled"] == 25
     assert s["users"] == {"1": 60, "2": 40}
     assert s["phases"] == {"HOLD": 75, "TRANSITION": 25}
@@ -86,7 +97,10 @@ def test_bad_file_exits_2_with_one_line_and_leaves_it_untouched(tmp_path, capsys
     bad.write_bytes(b"not a recording")
     assert main(["info", str(bad)]) == 2
     err = capsys.readouterr().err
-    assert err == f"glove-teleop info: error: {bad}: not a readable .npz recording (not a zip archive)\n"
+    assert (
+        err
+        == f"glove-teleop info: error: {bad}: not a readable .npz recording (not a zip archive)\n"
+    )
     assert bad.read_bytes() == b"not a recording"
     assert main(["info", str(tmp_path / "missing.npz")]) == 2
     assert "no such recording file" in capsys.readouterr().err
@@ -125,4 +139,7 @@ def test_out_of_range_angles_and_repeated_timestamps_are_reported(tmp_path, caps
     assert s["out_of_range"]["samples"] == 2
     assert s["out_of_range"]["channels"] == {"thumb_rot": 1, "wrist_yaw": 1}
     assert s["repeated_t"] == 1
-    assert "bad        2 samples with an angle out of range (thumb_rot: 1, wrist_yaw: 1); 1 repeated" in capsys.readouterr().out
+    assert (
+        "bad        2 samples with an angle out of range (thumb_rot: 1, wrist_yaw: 1); 1 repeated"
+        in capsys.readouterr().out
+    )

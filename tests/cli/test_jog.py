@@ -11,7 +11,16 @@ from teleop.cli.main import main
 
 def test_jog_writes_samples_and_summary_as_the_issue_gives(tmp_path, capsys):
     out = tmp_path / "jog.json"
-    rc = main(["jog", "--commands", "X+ 0.6; STOP 0.5; VACUUM_ON 0; RZ+ 0.2", "--json", str(out), "--quiet"])
+    rc = main(
+        [
+            "jog",
+            "--commands",
+            "X+ 0.6; STOP 0.5; VACUUM_ON 0; RZ+ 0.2",
+            "--json",
+            str(out),
+            "--quiet",
+        ]
+    )
     assert rc == 0
     doc = json.loads(out.read_text())
     samples = doc["samples"]
@@ -34,7 +43,22 @@ def test_jog_writes_samples_and_summary_as_the_issue_gives(tmp_path, capsys):
 
 def test_jog_latched_mode_and_speed(tmp_path):
     out = tmp_path / "j.json"
-    assert main(["jog", "--commands", "Y- 0.1; NONE 1.0; STOP 0.4", "--mode", "latched", "--speed", "0.05", "--json", str(out)]) == 0
+    assert (
+        main(
+            [
+                "jog",
+                "--commands",
+                "Y- 0.1; NONE 1.0; STOP 0.4",
+                "--mode",
+                "latched",
+                "--speed",
+                "0.05",
+                "--json",
+                str(out),
+            ]
+        )
+        == 0
+    )
     doc = json.loads(out.read_text())
     assert doc["summary"]["mode"] == "latched"
     assert doc["summary"]["max_tcp_speed_mps"] == pytest.approx(0.05, rel=0.03)
@@ -55,7 +79,10 @@ def test_jog_writes_a_rerun_recording(tmp_path):
     [
         (["--commands", "X+ 1; FLY 2"], "command script entry 2 ('FLY 2'): unknown command 'FLY'"),
         (["--commands", "X+"], "expected 'COMMAND SECONDS'"),
-        (["--commands", "X+ 1", "--json", "/nonexistent/dir/x.json"], "folder /nonexistent/dir does not exist"),
+        (
+            ["--commands", "X+ 1", "--json", "/nonexistent/dir/x.json"],
+            "folder /nonexistent/dir does not exist",
+        ),
         (["--commands", "X+ 1", "--rrd", "/nonexistent/dir/x.rrd"], "does not exist"),
         (["--commands", "X+ 700"], "more than the 600 s accepted"),
     ],

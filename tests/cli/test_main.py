@@ -11,7 +11,9 @@ from teleop.cli.main import SUBCOMMANDS, build_parser, main
 
 def test_every_built_subcommand_has_help_and_exits_0(capsys):
     names = build_parser()._subparsers._group_actions[0].choices
-    assert {"simulate", "info", "record", "train", "evaluate", "reproduce", "jog", "bench"} <= set(names)
+    assert {"simulate", "info", "record", "train", "evaluate", "reproduce", "jog", "bench"} <= set(
+        names
+    )
     assert set(names) <= set(SUBCOMMANDS)
     for name in names:
         with pytest.raises(SystemExit) as exc:
@@ -23,12 +25,19 @@ def test_every_built_subcommand_has_help_and_exits_0(capsys):
 @pytest.mark.parametrize(
     "argv, message",
     [
-        ([], "glove-teleop: error: the following arguments are required: COMMAND (see glove-teleop --help)"),
+        (
+            [],
+            "glove-teleop: error: the following arguments are required: COMMAND (see glove-teleop --help)",
+        ),
         (["fly"], "glove-teleop: error: argument COMMAND: invalid choice: 'fly'"),
-        (["reproduce", "--reps", "0"],
-         "glove-teleop reproduce: error: argument --reps: expected a positive integer, got '0'"),
-        (["record", "--port", "/dev/null", "--out", "x.npz", "--timeout", "-1"],
-         "glove-teleop record: error: argument --timeout: expected a positive number of seconds, got '-1'"),
+        (
+            ["reproduce", "--reps", "0"],
+            "glove-teleop reproduce: error: argument --reps: expected a positive integer, got '0'",
+        ),
+        (
+            ["record", "--port", "/dev/null", "--out", "x.npz", "--timeout", "-1"],
+            "glove-teleop record: error: argument --timeout: expected a positive number of seconds, got '-1'",
+        ),
     ],
 )
 def test_a_usage_error_is_one_line_on_stderr_and_exit_2(argv, message, capsys):
@@ -46,5 +55,7 @@ def test_the_console_script_reports_bad_input_without_a_traceback(tmp_path):
     script = Path(sys.executable).with_name("glove-teleop")  # the installed console script
     out = subprocess.run([str(script), "info", str(bad)], capture_output=True, text=True)
     assert out.returncode == 2
-    assert out.stderr.startswith(f"glove-teleop info: error: {bad}") and "Traceback" not in out.stderr
+    assert (
+        out.stderr.startswith(f"glove-teleop info: error: {bad}") and "Traceback" not in out.stderr
+    )
     assert out.stderr.count("\n") == 1 and bad.read_text() == "hello"

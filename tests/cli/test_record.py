@@ -13,8 +13,8 @@ import pytest
 
 from glove.calibration import Calibration
 from glove.cyberglove.emulator import CyberGloveEmulator, clean_garbage, default_raw
-from glove.layout import N_SENSORS
 from glove.io.recording import load_recording
+from glove.layout import N_SENSORS
 from teleop.cli.main import main
 
 N = 10_000
@@ -22,7 +22,9 @@ N = 10_000
 
 def test_a_10000_record_stream_is_recorded_exactly_with_garbage_resynced(tmp_path, capsys):
     rng = np.random.default_rng(7)
-    raw = np.clip(128 + np.cumsum(rng.integers(-4, 5, (N, N_SENSORS)), axis=0) % 200, 1, 255).astype(np.uint8)
+    raw = np.clip(
+        128 + np.cumsum(rng.integers(-4, 5, (N, N_SENSORS)), axis=0) % 200, 1, 255
+    ).astype(np.uint8)
     buttons = rng.random(N) < 0.3
     garbage = {k: clean_garbage(rng, int(rng.integers(1, 12))) for k in range(250, N, 500)}
     cal = Calibration(rng.uniform(0.3, 0.8, N_SENSORS), rng.uniform(-30, 0, N_SENSORS), "tester")
@@ -30,9 +32,27 @@ def test_a_10000_record_stream_is_recorded_exactly_with_garbage_resynced(tmp_pat
     cal.save(cal_path)
     out = tmp_path / "glove.npz"
     with CyberGloveEmulator(raw, buttons, garbage=garbage) as emu:
-        rc = main(["record", "--port", emu.port, "--out", str(out), "--samples", str(N), "--calibration",
-                   str(cal_path), "--user", "4", "--timeout", "1.0", "--chunk", "3000",
-                   "--json", str(tmp_path / "rec.json")])
+        rc = main(
+            [
+                "record",
+                "--port",
+                emu.port,
+                "--out",
+                str(out),
+                "--samples",
+                str(N),
+                "--calibration",
+                str(cal_path),
+                "--user",
+                "4",
+                "--timeout",
+                "1.0",
+                "--chunk",
+                "3000",
+                "--json",
+                str(tmp_path / "rec.json"),
+            ]
+        )
     assert rc == 0, capsys.readouterr().err
     rec = load_recording(out)
     assert len(rec) == N
@@ -45,14 +65,20 @@ def test_a_10000_record_stream_is_recorded_exactly_with_garbage_resynced(tmp_pat
     assert (rec.dropped_bytes, rec.dropped_records) == (n_garbage, 0)
     assert rec.source == f"serial:{emu.port}"
     summary = json.loads((tmp_path / "rec.json").read_text())
-    assert summary["samples"] == N and summary["dropped_bytes"] == n_garbage and summary["stopped_by"] == "samples"
+    assert (
+        summary["samples"] == N
+        and summary["dropped_bytes"] == n_garbage
+        and summary["stopped_by"] == "samples"
+    )
     assert f"recorded {N} samples (150.000 s of glove time)" in capsys.readouterr().out
 
     assert main(["info", str(out), "--json", str(tmp_path / "info.json")]) == 0
     text = capsys.readouterr().out
     assert f"dropped    {n_garbage} bytes, 0 records" in text
     info = json.loads((tmp_path / "info.json").read_text())
-    assert info["samples"] == N and info["dropped_bytes"] == n_garbage and info["gaps"]["count"] == 0
+    assert (
+        info["samples"] == N and info["dropped_bytes"] == n_garbage and info["gaps"]["count"] == 0
+    )
     assert info["button_pressed"] == int(buttons.sum())
 
 
@@ -60,18 +86,51 @@ def test_torn_records_show_as_drops_and_gaps_in_info(tmp_path, capsys):
     raw = default_raw(600)
     out = tmp_path / "g.npz"
     with CyberGloveEmulator(raw, torn=[100, 400]) as emu:
-        assert main(["record", "--port", emu.port, "--out", str(out), "--samples", "598", "--timeout", "1"]) == 0
+        assert (
+            main(
+                [
+                    "record",
+                    "--port",
+                    emu.port,
+                    "--out",
+                    str(out),
+                    "--samples",
+                    "598",
+                    "--timeout",
+                    "1",
+                ]
+            )
+            == 0
+        )
     capsys.readouterr()
     assert main(["info", str(out), "--json", str(tmp_path / "i.json")]) == 0
     info = json.loads((tmp_path / "i.json").read_text())
     assert info["dropped_records"] == 2 and info["dropped_bytes"] == 2 * 12
     assert info["gaps"]["count"] == 2 and [g["index"] for g in info["gaps"]["first"]] == [100, 399]
-    assert "gaps       2 (steps > 22.500 ms, 2 periods missing); first at sample 100" in capsys.readouterr().out
+    assert (
+        "gaps       2 (steps > 22.500 ms, 2 periods missing); first at sample 100"
+        in capsys.readouterr().out
+    )
 
 
 def test_duration_counts_glove_time(tmp_path, capsys):
     with CyberGloveEmulator(default_raw(500)) as emu:
-        assert main(["record", "--port", emu.port, "--out", str(tmp_path / "d"), "--duration", "1.5", "--timeout", "1"]) == 0
+        assert (
+            main(
+                [
+                    "record",
+                    "--port",
+                    emu.port,
+                    "--out",
+                    str(tmp_path / "d"),
+                    "--duration",
+                    "1.5",
+                    "--timeout",
+                    "1",
+                ]
+            )
+            == 0
+        )
     rec = load_recording(tmp_path / "d.npz")
     assert len(rec) == 100 and rec.t[-1] == pytest.approx(1.485)
 
@@ -81,14 +140,18 @@ def test_port_that_does_not_exist_exits_2_with_one_line_and_no_file(tmp_path, ca
     err = capsys.readouterr().err
     assert rc == 2
     assert err.count("\n") == 1 and "Traceback" not in err
-    assert err.startswith("glove-teleop record: error: cannot open serial port '/dev/no-such-glove'")
+    assert err.startswith(
+        "glove-teleop record: error: cannot open serial port '/dev/no-such-glove'"
+    )
     assert list(tmp_path.iterdir()) == []
 
 
 def test_port_that_never_answers_exits_2_and_writes_nothing(tmp_path, capsys):
     with CyberGloveEmulator(default_raw(10)) as emu:
         emu.go_silent()
-        rc = main(["record", "--port", emu.port, "--out", str(tmp_path / "x.npz"), "--timeout", "0.2"])
+        rc = main(
+            ["record", "--port", emu.port, "--out", str(tmp_path / "x.npz"), "--timeout", "0.2"]
+        )
     err = capsys.readouterr().err
     assert rc == 2 and "no answer from the glove" in err and err.count("\n") == 1
     assert list(tmp_path.iterdir()) == []
@@ -97,10 +160,25 @@ def test_port_that_never_answers_exits_2_and_writes_nothing(tmp_path, capsys):
 def test_glove_lost_mid_stream_keeps_the_samples_and_exits_1(tmp_path, capsys):
     raw = default_raw(300)
     with CyberGloveEmulator(raw, silent_after=123) as emu:
-        rc = main(["record", "--port", emu.port, "--out", str(tmp_path / "x.npz"), "--chunk", "50", "--timeout", "0.5"])
+        rc = main(
+            [
+                "record",
+                "--port",
+                emu.port,
+                "--out",
+                str(tmp_path / "x.npz"),
+                "--chunk",
+                "50",
+                "--timeout",
+                "0.5",
+            ]
+        )
     err = capsys.readouterr().err
     assert rc == 1
-    assert err.startswith("glove-teleop record: failed: glove on") and "kept the 123 samples recorded so far" in err
+    assert (
+        err.startswith("glove-teleop record: failed: glove on")
+        and "kept the 123 samples recorded so far" in err
+    )
     rec = load_recording(tmp_path / "x.npz")
     assert np.array_equal(rec.raw, raw[:123])
     assert not (tmp_path / "x.npz.partial").exists()
@@ -108,7 +186,9 @@ def test_glove_lost_mid_stream_keeps_the_samples_and_exits_1(tmp_path, capsys):
 
 def test_glove_unplugged_mid_stream_keeps_the_samples(tmp_path, capsys):
     with CyberGloveEmulator(default_raw(100), unplug_after=60) as emu:
-        rc = main(["record", "--port", emu.port, "--out", str(tmp_path / "u.npz"), "--timeout", "1"])
+        rc = main(
+            ["record", "--port", emu.port, "--out", str(tmp_path / "u.npz"), "--timeout", "1"]
+        )
     assert rc == 1 and "glove not plugged in to its interface (eg)" in capsys.readouterr().err
     assert len(load_recording(tmp_path / "u.npz")) == 60
 
@@ -128,7 +208,9 @@ def test_ctrl_c_stops_cleanly_and_keeps_what_was_recorded(tmp_path, capsys):
         thread = threading.Thread(target=interrupt_once_streaming, args=(emu,))
         thread.start()
         try:
-            rc = main(["record", "--port", emu.port, "--out", str(tmp_path / "c.npz"), "--timeout", "1"])
+            rc = main(
+                ["record", "--port", emu.port, "--out", str(tmp_path / "c.npz"), "--timeout", "1"]
+            )
         finally:
             stop.set()
             thread.join()
@@ -146,7 +228,23 @@ def test_existing_output_is_refused_and_left_untouched(tmp_path, capsys):
     assert rc == 2 and "file exists; choose another name or pass --force" in capsys.readouterr().err
     assert out.read_bytes() == b"precious"
     with CyberGloveEmulator(default_raw(50)) as emu:
-        assert main(["record", "--port", emu.port, "--out", str(out), "--samples", "20", "--force", "--timeout", "1"]) == 0
+        assert (
+            main(
+                [
+                    "record",
+                    "--port",
+                    emu.port,
+                    "--out",
+                    str(out),
+                    "--samples",
+                    "20",
+                    "--force",
+                    "--timeout",
+                    "1",
+                ]
+            )
+            == 0
+        )
     assert len(load_recording(out)) == 20
 
 
@@ -154,17 +252,35 @@ def test_missing_output_folder_and_bad_calibration_exit_2(tmp_path, capsys):
     assert main(["record", "--port", "x", "--out", str(tmp_path / "no" / "r.npz")]) == 2
     assert "folder" in capsys.readouterr().err
     (tmp_path / "cal.json").write_text("{")
-    assert main(["record", "--port", "x", "--out", str(tmp_path / "r.npz"), "--calibration",
-                 str(tmp_path / "cal.json")]) == 2
+    assert (
+        main(
+            [
+                "record",
+                "--port",
+                "x",
+                "--out",
+                str(tmp_path / "r.npz"),
+                "--calibration",
+                str(tmp_path / "cal.json"),
+            ]
+        )
+        == 2
+    )
     assert "not a JSON calibration file" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize(("opt", "msg"), [
-    (["--timeout", "0"], "argument --timeout: expected a positive number of seconds, got '0'"),
-    (["--duration", "-1"], "argument --duration: expected a positive number of seconds, got '-1'"),
-    (["--samples", "0"], "argument --samples: expected a positive integer, got '0'"),
-    (["--period", "x"], "argument --period: expected a positive number of seconds, got 'x'"),
-])
+@pytest.mark.parametrize(
+    ("opt", "msg"),
+    [
+        (["--timeout", "0"], "argument --timeout: expected a positive number of seconds, got '0'"),
+        (
+            ["--duration", "-1"],
+            "argument --duration: expected a positive number of seconds, got '-1'",
+        ),
+        (["--samples", "0"], "argument --samples: expected a positive integer, got '0'"),
+        (["--period", "x"], "argument --period: expected a positive number of seconds, got 'x'"),
+    ],
+)
 def test_bad_option_values_are_usage_errors(tmp_path, opt, msg, capsys):
     with pytest.raises(SystemExit) as e:
         main(["record", "--port", "x", "--out", str(tmp_path / "r.npz"), *opt])
@@ -181,8 +297,23 @@ def test_a_killed_recording_is_recovered_from_its_partial_folder(tmp_path, capsy
     partial = tmp_path / "k.npz.partial"
     with CyberGloveEmulator(raw, realtime=True) as emu:
         proc = subprocess.Popen(
-            [sys.executable, "-m", "teleop.cli.main", "record", "--port", emu.port, "--out", str(out),
-             "--chunk", "20", "--timeout", "1"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+            [
+                sys.executable,
+                "-m",
+                "teleop.cli.main",
+                "record",
+                "--port",
+                emu.port,
+                "--out",
+                str(out),
+                "--chunk",
+                "20",
+                "--timeout",
+                "1",
+            ],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+        )
         try:
             deadline = time.monotonic() + 20
             while len(list(partial.glob("chunk-*.npz"))) < 3:

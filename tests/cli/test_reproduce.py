@@ -122,7 +122,10 @@ def test_reproduce_tiny_run_prints_both_tables_and_writes_the_json_keys(tmp_path
     [
         ("alpha=1", "--spotter alpha=1: expected CONFIG.FIELD=VALUE"),
         ("mine.alpha=1", "spotter override mine.alpha: unknown configuration 'mine'"),
-        ("paper.no_such=1", "spotter override paper.no_such: SpotterConfig has no field 'no_such'; valid fields:"),
+        (
+            "paper.no_such=1",
+            "spotter override paper.no_such: SpotterConfig has no field 'no_such'; valid fields:",
+        ),
         ("paper.alpha=-3", "spotter override paper.alpha: SpotterConfig.alpha must be a number"),
     ],
 )
@@ -135,12 +138,34 @@ def test_reproduce_rejects_a_bad_spotter_override_before_running(item, message, 
 
 def test_a_spotter_override_changes_only_the_configuration_it_names(tmp_path, capsys):
     out_json = tmp_path / "r.json"
-    argv = ["reproduce", "--tests", "2", "--reps", "1", "--users", "1", "--train-reps", "2",
-            "--configs", "paper", "--jobs", "1", "--quiet", "--spotter", "paper.epochs=7",
-            "--spotter", "ours.accept_threshold=0.9", "--json", str(out_json)]
+    argv = [
+        "reproduce",
+        "--tests",
+        "2",
+        "--reps",
+        "1",
+        "--users",
+        "1",
+        "--train-reps",
+        "2",
+        "--configs",
+        "paper",
+        "--jobs",
+        "1",
+        "--quiet",
+        "--spotter",
+        "paper.epochs=7",
+        "--spotter",
+        "ours.accept_threshold=0.9",
+        "--json",
+        str(out_json),
+    ]
     assert main(argv) == 0
     doc = json.loads(out_json.read_text())
-    assert doc["settings"]["spotter_overrides"] == [["paper", "epochs", 7], ["ours", "accept_threshold", 0.9]]
+    assert doc["settings"]["spotter_overrides"] == [
+        ["paper", "epochs", 7],
+        ["ours", "accept_threshold", 0.9],
+    ]
     assert doc["tests"]["2"]["paper"]["spotter_config"]["epochs"] == 7  # the run really used it
     from spotting.experiments import runner as experiments
 
@@ -148,5 +173,11 @@ def test_a_spotter_override_changes_only_the_configuration_it_names(tmp_path, ca
     overrides = [("paper", "epochs", 7), ("ours", "accept_threshold", 0.9)]
     paper = experiments.spotter_config(spec, "paper", overrides=overrides)
     ours = experiments.spotter_config(spec, "ours", overrides=overrides)
-    assert (paper.epochs, paper.accept_threshold) == (7, experiments.spotter_config(spec, "paper").accept_threshold)
-    assert (ours.accept_threshold, ours.epochs) == (0.9, experiments.spotter_config(spec, "ours").epochs)
+    assert (paper.epochs, paper.accept_threshold) == (
+        7,
+        experiments.spotter_config(spec, "paper").accept_threshold,
+    )
+    assert (ours.accept_threshold, ours.epochs) == (
+        0.9,
+        experiments.spotter_config(spec, "ours").epochs,
+    )

@@ -23,10 +23,16 @@ def files(tmp_path_factory):
     """A spotter trained on G1 and G2 of simulated user 1, and a replay: rest, G2 + button, G1, rest."""
     d = tmp_path_factory.mktemp("run")
     user = population([1], seed=0)[0]
-    demos = simulate_session(training_demonstrations(("G1", "G2"), reps=6, rng=np.random.default_rng(1)), user, seed=1)
+    demos = simulate_session(
+        training_demonstrations(("G1", "G2"), reps=6, rng=np.random.default_rng(1)), user, seed=1
+    )
     spotter, _ = train_spotter([demos], SpotterConfig.ours(epochs=100))
     model = spotter.save(d / "model.npz")
-    rec = simulate_session(scripted([(None, False, 0.5), ("G2", True, 0.3), ("G1", True, 1.2), (None, False, 0.5)]), user, seed=5)
+    rec = simulate_session(
+        scripted([(None, False, 0.5), ("G2", True, 0.3), ("G1", True, 1.2), (None, False, 0.5)]),
+        user,
+        seed=5,
+    )
     replay = rec.save(d / "replay.npz")
     return {"model": model, "replay": replay, "n": len(rec)}
 
@@ -41,21 +47,52 @@ def _one_line_error(capsys, rc, start):
 
 def test_a_replay_jogs_x_plus_then_stops_and_writes_json_and_a_rerun_file(files, tmp_path, capsys):
     out, rrd = tmp_path / "run.json", tmp_path / "run.rrd"
-    rc = main(["run", "--glove", f"replay:{files['replay']}", "--model", str(files["model"]), "--mode", "latched",
-               "--json", str(out), "--rrd", str(rrd), "--quiet"])
+    rc = main(
+        [
+            "run",
+            "--glove",
+            f"replay:{files['replay']}",
+            "--model",
+            str(files["model"]),
+            "--mode",
+            "latched",
+            "--json",
+            str(out),
+            "--rrd",
+            str(rrd),
+            "--quiet",
+        ]
+    )
     text = capsys.readouterr().out
     assert rc == 0
     assert text.startswith(f"run: {files['n']} samples") and "X+ 1" in text and "STOP 1" in text
     doc = json.loads(out.read_text())
-    assert doc["samples"] == files["n"] and doc["mode"] == "latched" and doc["command_map"] == "paper-table-1"
+    assert (
+        doc["samples"] == files["n"]
+        and doc["mode"] == "latched"
+        and doc["command_map"] == "paper-table-1"
+    )
     assert doc["command_runs"]["X+"] == 1 and doc["command_runs"]["STOP"] == 1
     assert [s["gesture"] for s in doc["spots"]][:2] == [None, "G2"]
     assert doc["final_tcp_pos"][0] > 0.64  # home is at x = 0.602 m
-    assert doc["statuses_seen"] == ["OK"] and doc["attached"] is None and set(doc["boxes"]) >= {"box_small"}
+    assert (
+        doc["statuses_seen"] == ["OK"]
+        and doc["attached"] is None
+        and set(doc["boxes"]) >= {"box_small"}
+    )
 
     data = read_rrd(rrd)
-    for entity in ("glove/angles_deg", "glove/button", "spotting/net1", "spotting/gesture", "spotting/fresh",
-                   "teleop/command", "teleop/status", "world/tcp", "plots/tcp_pos_m"):
+    for entity in (
+        "glove/angles_deg",
+        "glove/button",
+        "spotting/net1",
+        "spotting/gesture",
+        "spotting/fresh",
+        "teleop/command",
+        "teleop/status",
+        "world/tcp",
+        "plots/tcp_pos_m",
+    ):
         assert entity in data, entity
     assert len(data["glove/angles_deg"]["sample"]) == files["n"]
     assert data["glove/angles_deg"]["Scalars:scalars"].shape[1] == 22
@@ -74,8 +111,26 @@ def test_the_default_simulated_operator_jogs_and_stops(files, capsys):
 
 def test_gestures_and_duration_on_the_simulated_glove(files, tmp_path, capsys):
     out = tmp_path / "r.json"
-    rc = main(["run", "--glove", "sim", "--model", str(files["model"]), "--gestures", "rest 0.5; G2 on 3",
-               "--duration", "1.5", "--json", str(out), "--quiet", "--seed", "3", "--user", "2"])
+    rc = main(
+        [
+            "run",
+            "--glove",
+            "sim",
+            "--model",
+            str(files["model"]),
+            "--gestures",
+            "rest 0.5; G2 on 3",
+            "--duration",
+            "1.5",
+            "--json",
+            str(out),
+            "--quiet",
+            "--seed",
+            "3",
+            "--user",
+            "2",
+        ]
+    )
     assert rc == 0, capsys.readouterr().err
     doc = json.loads(out.read_text())
     assert doc["sim_s"] == pytest.approx(1.5) and doc["samples"] == 100
@@ -83,17 +138,33 @@ def test_gestures_and_duration_on_the_simulated_glove(files, tmp_path, capsys):
 
 def test_a_serial_glove_runs_at_its_pace_until_the_duration(files, capsys):
     with CyberGloveEmulator(default_raw(300)) as emu:
-        rc = main(["run", "--glove", f"serial:{emu.port}", "--model", str(files["model"]), "--duration", "1.0", "--quiet"])
+        rc = main(
+            [
+                "run",
+                "--glove",
+                f"serial:{emu.port}",
+                "--model",
+                str(files["model"]),
+                "--duration",
+                "1.0",
+                "--quiet",
+            ]
+        )
     assert rc == 0, capsys.readouterr().err
     assert capsys.readouterr().out.startswith("run: 67 samples, 1.00 s simulated")
 
 
 def test_a_serial_glove_lost_mid_session_fails_with_exit_1(files, capsys):
     with CyberGloveEmulator(default_raw(300), silent_after=40) as emu:
-        rc = main(["run", "--glove", f"serial:{emu.port}", "--model", str(files["model"]), "--quiet"])
+        rc = main(
+            ["run", "--glove", f"serial:{emu.port}", "--model", str(files["model"]), "--quiet"]
+        )
     err = capsys.readouterr().err
     assert rc == 1 and err.count("\n") == 1
-    assert err.startswith("glove-teleop run: failed:") and "the session stopped after 40 samples" in err
+    assert (
+        err.startswith("glove-teleop run: failed:")
+        and "the session stopped after 40 samples" in err
+    )
 
 
 def test_a_missing_model_exits_2(files, tmp_path, capsys):
@@ -117,9 +188,21 @@ def test_a_serial_port_that_does_not_exist_exits_2(files, capsys):
         ("usb", [], "--glove usb: expected sim, replay:FILE or serial:PORT"),
         ("replay", [], "--glove replay: expected replay:FILE"),
         ("serial:", [], "--glove serial:: expected serial:PORT"),
-        ("replay:x.npz", ["--script", "training"], "--script and --gestures are for --glove sim only"),
-        ("sim", ["--gestures", "G2 on"], "--gestures entry 1 ('G2 on'): expected a hold time in seconds, got 'on'"),
-        ("sim", ["--gestures", "G2 up 1"], "--gestures entry 1 ('G2 up 1'): expected the button state 'on' or 'off'"),
+        (
+            "replay:x.npz",
+            ["--script", "training"],
+            "--script and --gestures are for --glove sim only",
+        ),
+        (
+            "sim",
+            ["--gestures", "G2 on"],
+            "--gestures entry 1 ('G2 on'): expected a hold time in seconds, got 'on'",
+        ),
+        (
+            "sim",
+            ["--gestures", "G2 up 1"],
+            "--gestures entry 1 ('G2 up 1'): expected the button state 'on' or 'off'",
+        ),
         ("sim", ["--gestures", "G99 on 1"], "script step: unknown gesture 'G99'"),
         ("sim", ["--script", "nope"], "unknown script 'nope'"),
     ],
@@ -131,14 +214,32 @@ def test_bad_glove_specs_exit_2_with_one_line(files, glove, extra, msg, capsys):
 
 def test_a_model_gesture_missing_from_the_command_map_is_named(files, tmp_path, capsys):
     cmap = tmp_path / "map.json"
-    cmap.write_text(json.dumps({"format": "glove-teleop-command-map", "version": 1, "name": "g1-only",
-                                "gestures": {"G1": "STOP"}}))
+    cmap.write_text(
+        json.dumps(
+            {
+                "format": "glove-teleop-command-map",
+                "version": 1,
+                "name": "g1-only",
+                "gestures": {"G1": "STOP"},
+            }
+        )
+    )
     rc = main(["run", "--glove", "sim", "--model", str(files["model"]), "--command-map", str(cmap)])
     _one_line_error(capsys, rc, "command map 'g1-only' has no entry for gesture(s) 'G2'")
 
 
 def test_a_missing_output_folder_exits_2_before_any_work(files, tmp_path, capsys):
-    rc = main(["run", "--glove", "sim", "--model", str(files["model"]), "--rrd", str(tmp_path / "no" / "r.rrd")])
+    rc = main(
+        [
+            "run",
+            "--glove",
+            "sim",
+            "--model",
+            str(files["model"]),
+            "--rrd",
+            str(tmp_path / "no" / "r.rrd"),
+        ]
+    )
     _one_line_error(capsys, rc, f"--rrd {tmp_path / 'no' / 'r.rrd'}: folder")
 
 

@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 
 from glove.io.recording import Phase, load_recording
-from glove.datasets.uc2017 import default_path as uc2017_path
 from teleop.cli.main import main
 
 

@@ -49,12 +49,24 @@ def test_json_round_trip_is_exact(tmp_path_factory, gain, offset, user):
     assert [p.name for p in path.parent.iterdir()] == ["c.json"]
 
 
-@pytest.mark.parametrize(("kw", "msg"), [
-    ({"gain_deg_per_count": np.zeros(N_SENSORS)}, r"gain_deg_per_count\[0\] is 0; expected a non-zero gain"),
-    ({"gain_deg_per_count": np.ones(21)}, r"gain_deg_per_count: expected 22 values, got shape \(21,\)"),
-    ({"offset_deg": np.r_[np.zeros(21), np.nan]}, r"offset_deg\[21\] is nan; values must be finite"),
-    ({"offset_deg": ["a"] * N_SENSORS}, r"offset_deg: expected 22 numbers"),
-])
+@pytest.mark.parametrize(
+    ("kw", "msg"),
+    [
+        (
+            {"gain_deg_per_count": np.zeros(N_SENSORS)},
+            r"gain_deg_per_count\[0\] is 0; expected a non-zero gain",
+        ),
+        (
+            {"gain_deg_per_count": np.ones(21)},
+            r"gain_deg_per_count: expected 22 values, got shape \(21,\)",
+        ),
+        (
+            {"offset_deg": np.r_[np.zeros(21), np.nan]},
+            r"offset_deg\[21\] is nan; values must be finite",
+        ),
+        ({"offset_deg": ["a"] * N_SENSORS}, r"offset_deg: expected 22 numbers"),
+    ],
+)
 def test_invalid_calibrations_name_the_field(kw, msg):
     args = {"gain_deg_per_count": np.ones(N_SENSORS), "offset_deg": np.zeros(N_SENSORS), **kw}
     with pytest.raises(CalibrationError, match=msg):
@@ -62,7 +74,9 @@ def test_invalid_calibrations_name_the_field(kw, msg):
 
 
 def test_wrong_last_axis_is_refused():
-    with pytest.raises(CalibrationError, match=r"expected raw values with last axis 22, got shape \(3, 5\)"):
+    with pytest.raises(
+        CalibrationError, match=r"expected raw values with last axis 22, got shape \(3, 5\)"
+    ):
         Calibration.default().to_degrees(np.zeros((3, 5)))
     with pytest.raises(CalibrationError, match=r"expected angles with last axis 22"):
         Calibration.default().to_raw(np.zeros(4))

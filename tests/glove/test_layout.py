@@ -20,10 +20,25 @@ def test_22_channels_in_device_order():
     assert N_SENSORS == 22 and len(CHANNELS) == 22
     assert [c.index for c in CHANNELS] == list(range(22))
     assert CHANNEL_NAMES[:4] == ("thumb_rot", "thumb_mcp", "thumb_ip", "thumb_abd")
-    assert CHANNEL_NAMES[4:11] == ("index_mcp", "index_pip", "index_dip", "middle_mcp", "middle_pip",
-                                   "middle_dip", "middle_index_abd")
-    assert CHANNEL_NAMES[11:19] == ("ring_mcp", "ring_pip", "ring_dip", "ring_middle_abd", "little_mcp",
-                                    "little_pip", "little_dip", "little_ring_abd")
+    assert CHANNEL_NAMES[4:11] == (
+        "index_mcp",
+        "index_pip",
+        "index_dip",
+        "middle_mcp",
+        "middle_pip",
+        "middle_dip",
+        "middle_index_abd",
+    )
+    assert CHANNEL_NAMES[11:19] == (
+        "ring_mcp",
+        "ring_pip",
+        "ring_dip",
+        "ring_middle_abd",
+        "little_mcp",
+        "little_pip",
+        "little_dip",
+        "little_ring_abd",
+    )
     assert CHANNEL_NAMES[19:] == ("palm_arch", "wrist_pitch", "wrist_yaw")
 
 
@@ -42,5 +57,7 @@ def test_sample_period_is_15_ms():
 
 def test_channel_index_and_its_error_lists_valid_names():
     assert channel_index("wrist_yaw") == 21
-    with pytest.raises(KeyError, match=r"unknown glove channel 'pinky'; valid names: thumb_rot, thumb_mcp"):
+    with pytest.raises(
+        KeyError, match=r"unknown glove channel 'pinky'; valid names: thumb_rot, thumb_mcp"
+    ):
         channel_index("pinky")

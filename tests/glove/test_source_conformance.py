@@ -16,8 +16,8 @@ import pytest
 
 from glove.cyberglove.driver import CyberGloveII
 from glove.cyberglove.emulator import CyberGloveEmulator, default_raw
-from glove.layout import N_SENSORS
 from glove.io.replay import ReplaySource
+from glove.layout import N_SENSORS
 from glove.sample import GloveSample
 from glove.source import GloveSource, SourceClosedError
 
@@ -39,7 +39,9 @@ def _simulated(tmp_path) -> GloveSource:
     from glove.sim.simulated import SimulatedGlove, make_users
 
     user = make_users(1, np.random.default_rng(2))[0]
-    script = scripted([("G1", False, 0.5), (None, True, 0.4), ("G7", False, 0.5)], name="conformance")
+    script = scripted(
+        [("G1", False, 0.5), (None, True, 0.4), ("G7", False, 0.5)], name="conformance"
+    )
     return SimulatedGlove(script, user, seed=11)
 
 

@@ -4,17 +4,17 @@ from __future__ import annotations
 
 import time
 
-from tests.support import synth as _synth
 import numpy as np
 import pytest
 
 from glove.sample import GloveSample
+from spotting.config import SpotterConfig
 from spotting.errors import ModelFileError, SpottingError
 from spotting.features import Scaler
 from spotting.mlp import MLP
 from spotting.spotter import Spotter
-from spotting.config import SpotterConfig
 from spotting.training.pipeline import train_spotter
+from tests.support import synth as _synth
 
 G = [f"G{i}" for i in range(1, 6)]
 

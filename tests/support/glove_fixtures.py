@@ -7,8 +7,8 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 from glove.calibration import Calibration
-from glove.layout import N_SENSORS
 from glove.io.recording import NO_LABEL, Phase, Recording
+from glove.layout import N_SENSORS
 
 finite = st.floats(allow_nan=False, allow_infinity=False, width=64)
 class_name = st.text(st.characters(blacklist_categories=("Cs",)), min_size=1, max_size=8)
@@ -30,11 +30,22 @@ def recordings(draw, max_n: int = 25, with_raw: bool | None = None) -> Recording
     gain = draw(hnp.arrays(np.float64, N_SENSORS, elements=st.floats(0.01, 10)))
     offset = draw(hnp.arrays(np.float64, N_SENSORS, elements=st.floats(-100, 100)))
     return Recording(
-        t=t, angles=angles, button=draw(hnp.arrays(bool, n)), label=label, phase=phase, user=user,
-        class_names=tuple(names), calibration=Calibration(gain, offset, draw(st.text(max_size=5))),
-        source=draw(st.text(max_size=10)), period_s=draw(st.floats(1e-4, 1.0)), raw=raw,
-        dropped_bytes=draw(st.integers(0, 10**9)), dropped_records=draw(st.integers(0, 10**6)),
-        meta=draw(st.dictionaries(st.text(max_size=5), st.integers() | st.text(max_size=5), max_size=3)),
+        t=t,
+        angles=angles,
+        button=draw(hnp.arrays(bool, n)),
+        label=label,
+        phase=phase,
+        user=user,
+        class_names=tuple(names),
+        calibration=Calibration(gain, offset, draw(st.text(max_size=5))),
+        source=draw(st.text(max_size=10)),
+        period_s=draw(st.floats(1e-4, 1.0)),
+        raw=raw,
+        dropped_bytes=draw(st.integers(0, 10**9)),
+        dropped_records=draw(st.integers(0, 10**6)),
+        meta=draw(
+            st.dictionaries(st.text(max_size=5), st.integers() | st.text(max_size=5), max_size=3)
+        ),
     )
 
 
@@ -51,15 +62,27 @@ def assert_recordings_equal(a: Recording, b: Recording) -> None:
     assert a.header() == b.header()
 
 
-def simple_recording(n: int = 60, *, seed: int = 0, raw: bool = True, period_s: float = 0.015) -> Recording:
+def simple_recording(
+    n: int = 60, *, seed: int = 0, raw: bool = True, period_s: float = 0.015
+) -> Recording:
     """A small labelled recording with a deterministic random walk of angles."""
     rng = np.random.default_rng(seed)
     cal = Calibration.default()
-    raw_b = np.clip(128 + np.cumsum(rng.integers(-3, 4, (n, N_SENSORS)), axis=0), 1, 255).astype(np.uint8)
+    raw_b = np.clip(128 + np.cumsum(rng.integers(-3, 4, (n, N_SENSORS)), axis=0), 1, 255).astype(
+        np.uint8
+    )
     labels = np.where(np.arange(n) % 20 < 10, 0, np.where(np.arange(n) % 20 < 15, 1, NO_LABEL))
     return Recording(
-        t=np.arange(n) * period_s, angles=cal.to_degrees(raw_b), button=(np.arange(n) // 5) % 2 == 1,
-        label=labels, phase=np.where(labels == NO_LABEL, Phase.TRANSITION, Phase.HOLD), user=np.full(n, 3),
-        class_names=("fist", "open"), calibration=cal, source="test", period_s=period_s,
-        raw=raw_b if raw else None, meta={"seed": seed},
+        t=np.arange(n) * period_s,
+        angles=cal.to_degrees(raw_b),
+        button=(np.arange(n) // 5) % 2 == 1,
+        label=labels,
+        phase=np.where(labels == NO_LABEL, Phase.TRANSITION, Phase.HOLD),
+        user=np.full(n, 3),
+        class_names=("fist", "open"),
+        calibration=cal,
+        source="test",
+        period_s=period_s,
+        raw=raw_b if raw else None,
+        meta={"seed": seed},
     )

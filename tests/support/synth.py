@@ -7,8 +7,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from glove.layout import N_SENSORS, RANGE_HI_DEG, RANGE_LO_DEG
 from glove.io.recording import NO_LABEL, Phase, Recording
+from glove.layout import N_SENSORS, RANGE_HI_DEG, RANGE_LO_DEG
 
 
 def shapes(n: int, seed: int = 0) -> dict[str, np.ndarray]:

@@ -29,12 +29,16 @@ def fake_results(monkeypatch):
     return results
 
 
-def test_cli_writes_every_figure_and_exits_1_when_a_target_is_missed(fake_results, tmp_path, capsys):
+def test_cli_writes_every_figure_and_exits_1_when_a_target_is_missed(
+    fake_results, tmp_path, capsys
+):
     out = tmp_path / "bench.json"
     assert main(["bench", "--quick", "--json", str(out)]) == 1
     doc = json.loads(out.read_text())
     assert doc["quick"] is True
     assert [(r["name"], r["median"], r["passed"]) for r in doc["results"]] == [
-        ("fast thing", 5.0, True), ("slow thing", 50.0, False)]
+        ("fast thing", 5.0, True),
+        ("slow thing", 50.0, False),
+    ]
     printed = capsys.readouterr().out
     assert "MISSED" in printed and "slow thing" in printed

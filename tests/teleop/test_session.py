@@ -5,20 +5,20 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from glove.layout import N_SENSORS, SAMPLE_PERIOD_S
 from glove.io.replay import ReplaySource
+from glove.layout import N_SENSORS, SAMPLE_PERIOD_S
 from glove.sample import GloveSample
 from glove.sim.scripts import scripted, training_demonstrations
 from glove.sim.simulated import population, simulate_session
 from glove.source import GloveSource
-from spotting.spot import Spot
 from spotting.config import SpotterConfig
+from spotting.spot import Spot
 from spotting.training.pipeline import train_spotter
-from teleop.sim.cell import Cell
 from teleop.commands.command import Command, CommandMap
-from teleop.errors import CommandError
 from teleop.control.jogging import JogConfig, JogController
+from teleop.errors import CommandError
 from teleop.session import Session, SessionConfig, SessionError
+from teleop.sim.cell import Cell
 
 # -- fakes for the clock tests ---------------------------------------------------------------------
 
@@ -113,9 +113,22 @@ def test_ticks_that_start_before_a_sample_run_before_its_command():
     result = Session(ListSource(_samples(4)), spotter, CommandMap.paper(), ctrl, cell).run()
     # samples at 0, 15, 30, 45 ms; ticks start at 0, 10, 20, ...; a tick starting at s runs after s's command
     order = [c[0] if c[0] == "step" else f"cmd@{c[2]}" for c in ctrl.calls]
-    assert order == ["cmd@0.0", "step", "step", "cmd@0.015", "step", "cmd@0.03", "step", "step", "cmd@0.045", "step"]
+    assert order == [
+        "cmd@0.0",
+        "step",
+        "step",
+        "cmd@0.015",
+        "step",
+        "cmd@0.03",
+        "step",
+        "step",
+        "cmd@0.045",
+        "step",
+    ]
     steps = [c[1] for c in ctrl.calls if c[0] == "step"]
-    assert steps == pytest.approx([0.0, 0.01, 0.02, 0.03, 0.04, 0.05])  # tail: one sample period after 45 ms
+    assert steps == pytest.approx(
+        [0.0, 0.01, 0.02, 0.03, 0.04, 0.05]
+    )  # tail: one sample period after 45 ms
     assert all(c[1] is Command.X_PLUS for c in ctrl.calls if c[0] == "command")
     assert cell.physics_steps == 6 * 5  # five 2 ms physics steps per 10 ms tick
     assert result.samples == 4 and result.ticks == 6 and result.sim_s == pytest.approx(0.06)
@@ -126,7 +139,13 @@ def test_ticks_that_start_before_a_sample_run_before_its_command():
 def test_session_time_starts_at_the_first_sample_and_commands_use_the_controllers_clock():
     ctrl = LogController()
     ctrl.t = 100.0
-    Session(ListSource(_samples(3, t0=7.5)), FixedSpotter(["G1"] * 3), CommandMap.paper(), ctrl, FakeCell()).run()
+    Session(
+        ListSource(_samples(3, t0=7.5)),
+        FixedSpotter(["G1"] * 3),
+        CommandMap.paper(),
+        ctrl,
+        FakeCell(),
+    ).run()
     cmds = [c for c in ctrl.calls if c[0] == "command"]
     assert [c[2] for c in cmds] == pytest.approx([100.0, 100.015, 100.03])
     assert all(c[1] is Command.STOP for c in cmds)
@@ -135,7 +154,9 @@ def test_session_time_starts_at_the_first_sample_and_commands_use_the_controller
 def test_nothing_spotted_is_sent_as_none_and_counted():
     ctrl = LogController()
     gestures = [None, None, "G2", "G2", "G2", None, "G1"]
-    result = Session(ListSource(_samples(7)), FixedSpotter(gestures), CommandMap.paper(), ctrl, FakeCell()).run()
+    result = Session(
+        ListSource(_samples(7)), FixedSpotter(gestures), CommandMap.paper(), ctrl, FakeCell()
+    ).run()
     sent = [c[1] for c in ctrl.calls if c[0] == "command"]
     assert sent == [Command.NONE] * 2 + [Command.X_PLUS] * 3 + [Command.NONE, Command.STOP]
     assert result.command_samples == {"NONE": 3, "X+": 3, "STOP": 1}
@@ -146,31 +167,44 @@ def test_nothing_spotted_is_sent_as_none_and_counted():
 
 def test_the_button_selects_the_command_through_the_map():
     ctrl = LogController()
-    Session(ListSource(_samples(2, button=False)), FixedSpotter(["G2"] * 2), CommandMap.paper(), ctrl, FakeCell()).run()
+    Session(
+        ListSource(_samples(2, button=False)),
+        FixedSpotter(["G2"] * 2),
+        CommandMap.paper(),
+        ctrl,
+        FakeCell(),
+    ).run()
     assert [c[1] for c in ctrl.calls if c[0] == "command"] == [Command.RX_PLUS] * 2
 
 
 def test_duration_stops_reading_samples_and_ticks_up_to_it():
     ctrl = LogController()
     src = ListSource(_samples(100))
-    result = Session(src, FixedSpotter(["G2"] * 100), CommandMap.paper(), ctrl, FakeCell()).run(duration_s=0.5)
+    result = Session(src, FixedSpotter(["G2"] * 100), CommandMap.paper(), ctrl, FakeCell()).run(
+        duration_s=0.5
+    )
     assert result.samples == 34  # 0 … 0.495 s
     assert result.ticks == 50 and result.sim_s == pytest.approx(0.5)
 
 
 def test_progress_gets_samples_done_and_the_total():
     seen = []
-    Session(ListSource(_samples(3)), FixedSpotter([]), CommandMap.paper(), LogController(), FakeCell()).run(
-        progress=lambda n, total: seen.append((n, total))
-    )
+    Session(
+        ListSource(_samples(3)), FixedSpotter([]), CommandMap.paper(), LogController(), FakeCell()
+    ).run(progress=lambda n, total: seen.append((n, total)))
     assert seen == [(1, 3), (2, 3), (3, 3)]
 
 
 def test_a_sample_clock_going_backwards_is_an_error_naming_the_sample():
     s = _samples(3)
     s[2] = GloveSample(0.001, np.zeros(N_SENSORS), True)
-    with pytest.raises(SessionError, match=r"glove sample 2: time 0\.001 s is before the previous sample's 0\.015 s"):
-        Session(ListSource(s), FixedSpotter([]), CommandMap.paper(), LogController(), FakeCell()).run()
+    with pytest.raises(
+        SessionError,
+        match=r"glove sample 2: time 0\.001 s is before the previous sample's 0\.015 s",
+    ):
+        Session(
+            ListSource(s), FixedSpotter([]), CommandMap.paper(), LogController(), FakeCell()
+        ).run()
 
 
 def test_a_spotter_class_missing_from_the_map_is_named_at_construction():
@@ -183,8 +217,14 @@ def test_a_spotter_class_missing_from_the_map_is_named_at_construction():
 @pytest.mark.parametrize(
     ("kwargs", "msg"),
     [
-        ({"control_period_s": 0}, "SessionConfig.control_period_s: expected a finite number of seconds > 0, got 0"),
-        ({"tail_s": float("nan")}, "SessionConfig.tail_s: expected a finite number of seconds > 0, got nan"),
+        (
+            {"control_period_s": 0},
+            "SessionConfig.control_period_s: expected a finite number of seconds > 0, got 0",
+        ),
+        (
+            {"tail_s": float("nan")},
+            "SessionConfig.tail_s: expected a finite number of seconds > 0, got nan",
+        ),
     ],
 )
 def test_bad_session_config_is_rejected_with_the_field_name(kwargs, msg):
@@ -194,7 +234,14 @@ def test_bad_session_config_is_rejected_with_the_field_name(kwargs, msg):
 
 def test_a_control_period_that_is_not_whole_physics_steps_is_rejected():
     with pytest.raises(SessionError, match="not a whole number of physics steps"):
-        Session(ListSource([]), FixedSpotter([]), CommandMap.paper(), LogController(), FakeCell(), config=SessionConfig(0.005))
+        Session(
+            ListSource([]),
+            FixedSpotter([]),
+            CommandMap.paper(),
+            LogController(),
+            FakeCell(),
+            config=SessionConfig(0.005),
+        )
 
 
 def test_bad_duration_is_rejected():
@@ -204,7 +251,9 @@ def test_bad_duration_is_rejected():
 
 
 def test_an_empty_source_runs_no_tick():
-    result = Session(ListSource([]), FixedSpotter([]), CommandMap.paper(), LogController(), FakeCell()).run()
+    result = Session(
+        ListSource([]), FixedSpotter([]), CommandMap.paper(), LogController(), FakeCell()
+    ).run()
     assert (result.samples, result.ticks, result.command_samples) == (0, 0, {})
 
 
@@ -215,7 +264,9 @@ def test_a_held_vacuum_gesture_switches_the_suction_once_per_arrival_run(monkeyp
     monkeypatch.setattr(cell, "suction_on", lambda: calls.append("on") or real_on())
     ctrl = JogController(cell)
     gestures = ["G10"] * 20 + [None] * 20 + ["G10"] * 5
-    result = Session(ListSource(_samples(45)), FixedSpotter(gestures), CommandMap.paper(), ctrl, cell).run()
+    result = Session(
+        ListSource(_samples(45)), FixedSpotter(gestures), CommandMap.paper(), ctrl, cell
+    ).run()
     assert calls == ["on", "on"]  # two arrival runs (20 × 15 ms > the hold timeout in between)
     assert result.command_samples["VACUUM_ON"] == 25
     assert "NOTHING_TO_GRIP" in result.statuses_seen  # nothing under the cup at home
@@ -232,7 +283,9 @@ def user():
 
 @pytest.fixture(scope="module")
 def spotter(user):
-    demos = simulate_session(training_demonstrations(("G1", "G2"), reps=6, rng=np.random.default_rng(1)), user, seed=1)
+    demos = simulate_session(
+        training_demonstrations(("G1", "G2"), reps=6, rng=np.random.default_rng(1)), user, seed=1
+    )
     sp, _ = train_spotter([demos], SpotterConfig.ours(epochs=100))
     return sp
 
@@ -300,7 +353,9 @@ def test_the_same_replay_twice_gives_the_identical_tcp_trajectory(replay, spotte
     a = _run(replay, spotter, "hold")
     b = _run(replay, spotter, "hold")
     assert a.ticks == b.ticks > 0
-    assert np.array_equal(a.tcp_pos_m, b.tcp_pos_m) and np.array_equal(a.tcp_quat_wxyz, b.tcp_quat_wxyz)
+    assert np.array_equal(a.tcp_pos_m, b.tcp_pos_m) and np.array_equal(
+        a.tcp_quat_wxyz, b.tcp_quat_wxyz
+    )
     assert a.spots == b.spots and a.status_ticks == b.status_ticks
 
 
@@ -311,5 +366,11 @@ def test_ctrl_c_ends_the_session_with_the_results_so_far():
                 raise KeyboardInterrupt
             return super()._next_sample()
 
-    result = Session(Interrupted(_samples(10)), FixedSpotter(["G2"] * 10), CommandMap.paper(), LogController(), FakeCell()).run()
+    result = Session(
+        Interrupted(_samples(10)),
+        FixedSpotter(["G2"] * 10),
+        CommandMap.paper(),
+        LogController(),
+        FakeCell(),
+    ).run()
     assert result.interrupted and result.samples == 5 and result.command_samples == {"X+": 5}

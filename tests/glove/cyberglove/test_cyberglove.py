@@ -32,7 +32,10 @@ def buttons(raw):
 def test_stream_is_exactly_the_emulated_bytes_calibrated_with_the_button(raw, buttons):
     rng = np.random.default_rng(3)
     cal = Calibration(rng.uniform(0.2, 0.9, N_SENSORS), rng.uniform(-40, 10, N_SENSORS), "u1")
-    with CyberGloveEmulator(raw, buttons) as emu, CyberGloveII(emu.port, cal, n_samples=len(raw), timeout_s=T) as glove:
+    with (
+        CyberGloveEmulator(raw, buttons) as emu,
+        CyberGloveII(emu.port, cal, n_samples=len(raw), timeout_s=T) as glove,
+    ):
         samples, raws = [], []
         for s in glove:
             samples.append(s)
@@ -62,14 +65,19 @@ def test_garbage_and_torn_records_are_dropped_counted_and_keep_the_device_clock(
         with CyberGloveII(emu.port, n_samples=len(raw) - 2, timeout_s=T) as glove:
             samples = list(glove)
     kept = np.array([i for i in range(len(raw)) if i not in (20, 26)])
-    assert np.array_equal(np.array([s.angles for s in samples]), Calibration.default().to_degrees(raw[kept]))
+    assert np.array_equal(
+        np.array([s.angles for s in samples]), Calibration.default().to_degrees(raw[kept])
+    )
     assert [round(s.t / glove.period_s) for s in samples] == kept.tolist()
     assert glove.dropped_records == 2
     assert glove.dropped_bytes == sum(len(g) for g in garbage.values()) + 2 * (25 // 2)
 
 
 def test_real_time_emulator_paces_records_at_the_commanded_period(raw):
-    with CyberGloveEmulator(raw, realtime=True) as emu, CyberGloveII(emu.port, n_samples=21, timeout_s=T) as glove:
+    with (
+        CyberGloveEmulator(raw, realtime=True) as emu,
+        CyberGloveII(emu.port, n_samples=21, timeout_s=T) as glove,
+    ):
         t0 = time.monotonic()
         samples = list(glove)
         elapsed = time.monotonic() - t0
@@ -78,7 +86,10 @@ def test_real_time_emulator_paces_records_at_the_commanded_period(raw):
 
 
 def test_port_that_does_not_exist_is_a_clear_error():
-    with pytest.raises(SerialGloveError, match=r"cannot open serial port '/dev/no-such-glove' .*check the port name"):
+    with pytest.raises(
+        SerialGloveError,
+        match=r"cannot open serial port '/dev/no-such-glove' .*check the port name",
+    ):
         CyberGloveII("/dev/no-such-glove")
 
 
@@ -86,15 +97,24 @@ def test_port_that_never_answers_times_out_within_the_timeout(raw):
     with CyberGloveEmulator(raw) as emu:
         emu.go_silent()
         t0 = time.monotonic()
-        with pytest.raises(GloveTimeoutError, match=r"no answer from the glove on .* to the start-up poll \(G\) within 0.1 s"):
+        with pytest.raises(
+            GloveTimeoutError,
+            match=r"no answer from the glove on .* to the start-up poll \(G\) within 0.1 s",
+        ):
             CyberGloveII(emu.port, timeout_s=0.1)
         assert time.monotonic() - t0 < 0.1 + 0.02 + SLACK_S
 
 
 def test_device_that_stops_mid_stream_times_out_after_the_last_record(raw):
-    with CyberGloveEmulator(raw, silent_after=40) as emu, CyberGloveII(emu.port, timeout_s=0.2) as glove:
+    with (
+        CyberGloveEmulator(raw, silent_after=40) as emu,
+        CyberGloveII(emu.port, timeout_s=0.2) as glove,
+    ):
         got = 0
-        with pytest.raises(GloveTimeoutError, match=r"stopped sending: no record within 0.2 s .* \(after 40 samples\)"):
+        with pytest.raises(
+            GloveTimeoutError,
+            match=r"stopped sending: no record within 0.2 s .* \(after 40 samples\)",
+        ):
             for _ in glove:
                 got += 1
                 t_last = time.monotonic()
@@ -103,8 +123,14 @@ def test_device_that_stops_mid_stream_times_out_after_the_last_record(raw):
 
 
 def test_cable_pulled_mid_stream_is_a_serial_error(raw):
-    with CyberGloveEmulator(raw, realtime=True) as emu, CyberGloveII(emu.port, timeout_s=T) as glove:
-        with pytest.raises(SerialGloveError, match=r"serial port '.*' lost while waiting for the next record .*cable pulled\?"):
+    with (
+        CyberGloveEmulator(raw, realtime=True) as emu,
+        CyberGloveII(emu.port, timeout_s=T) as glove,
+    ):
+        with pytest.raises(
+            SerialGloveError,
+            match=r"serial port '.*' lost while waiting for the next record .*cable pulled\?",
+        ):
             for i, _ in enumerate(glove):
                 if i == 10:
                     emu.pull_cable()
@@ -113,43 +139,68 @@ def test_cable_pulled_mid_stream_is_a_serial_error(raw):
 
 
 def test_glove_unplugged_mid_stream_raises_eg(raw):
-    with CyberGloveEmulator(raw, unplug_after=25) as emu, CyberGloveII(emu.port, timeout_s=T) as glove:
-        with pytest.raises(SerialGloveError, match=r"after 25 samples: glove not plugged in to its interface \(eg\)"):
+    with (
+        CyberGloveEmulator(raw, unplug_after=25) as emu,
+        CyberGloveII(emu.port, timeout_s=T) as glove,
+    ):
+        with pytest.raises(
+            SerialGloveError,
+            match=r"after 25 samples: glove not plugged in to its interface \(eg\)",
+        ):
             list(glove)
 
 
 def test_glove_unplugged_before_open_raises_eg(raw):
     with CyberGloveEmulator(raw) as emu:
         emu.unplug_glove()
-        with pytest.raises(SerialGloveError, match=r"glove not plugged in to its interface \(eg\); plug the glove in"):
+        with pytest.raises(
+            SerialGloveError,
+            match=r"glove not plugged in to its interface \(eg\); plug the glove in",
+        ):
             CyberGloveII(emu.port)
 
 
 def test_unknown_command_reply_mid_stream_raises(raw):
-    with CyberGloveEmulator(raw, errors={12: b"e?"}) as emu, CyberGloveII(emu.port, timeout_s=T) as glove:
-        with pytest.raises(SerialGloveError, match=r"after 12 samples: the glove did not understand a command \(e\?\)"):
+    with (
+        CyberGloveEmulator(raw, errors={12: b"e?"}) as emu,
+        CyberGloveII(emu.port, timeout_s=T) as glove,
+    ):
+        with pytest.raises(
+            SerialGloveError,
+            match=r"after 12 samples: the glove did not understand a command \(e\?\)",
+        ):
             list(glove)
 
 
 def test_too_fast_a_period_is_refused_by_the_glove_with_es(raw):
     with CyberGloveEmulator(raw) as emu:
-        with pytest.raises(SerialGloveError, match=r"sampling too fast \(es\); choose a longer period_s"):
+        with pytest.raises(
+            SerialGloveError, match=r"sampling too fast \(es\); choose a longer period_s"
+        ):
             CyberGloveII(emu.port, period_s=0.001)
 
 
-@pytest.mark.parametrize(("kw", "msg"), [
-    ({"timeout_s": 0}, "timeout_s must be a positive number of seconds, got 0"),
-    ({"period_s": -1}, "period_s must be a positive number of seconds, got -1"),
-    ({"n_samples": -3}, "n_samples must be a non-negative integer or None, got -3"),
-])
+@pytest.mark.parametrize(
+    ("kw", "msg"),
+    [
+        ({"timeout_s": 0}, "timeout_s must be a positive number of seconds, got 0"),
+        ({"period_s": -1}, "period_s must be a positive number of seconds, got -1"),
+        ({"n_samples": -3}, "n_samples must be a non-negative integer or None, got -3"),
+    ],
+)
 def test_bad_arguments_are_refused_before_the_port_is_touched(kw, msg):
     with pytest.raises(GloveValueError, match=msg):
         CyberGloveII("/dev/no-such-glove", **kw)
 
 
 def test_status_byte_saying_unplugged_raises(raw):
-    with CyberGloveEmulator(raw, status_unplugged_after=30) as emu, CyberGloveII(emu.port, timeout_s=T) as glove:
-        with pytest.raises(SerialGloveError, match=r"status byte 0x0[02] says the glove is not plugged in"):
+    with (
+        CyberGloveEmulator(raw, status_unplugged_after=30) as emu,
+        CyberGloveII(emu.port, timeout_s=T) as glove,
+    ):
+        with pytest.raises(
+            SerialGloveError, match=r"status byte 0x0[02] says the glove is not plugged in"
+        ):
             list(glove)
         assert glove.samples_read == 30
 
@@ -182,15 +233,30 @@ def test_emulator_command_line_serves_a_stream(tmp_path):
     import subprocess
     import sys
 
-    proc = subprocess.Popen([sys.executable, "-m", "glove.cyberglove.emulator", "--records", "120",
-                             "--garbage-every", "50", "--tear-every", "60"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "glove.cyberglove.emulator",
+            "--records",
+            "120",
+            "--garbage-every",
+            "50",
+            "--tear-every",
+            "60",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         port = proc.stdout.readline().strip()
         assert port.startswith("/dev/")
         with CyberGloveII(port, n_samples=119, timeout_s=1.0) as glove:
             samples = list(glove)
-        assert len(samples) == 119 and glove.dropped_records == 1 and glove.dropped_bytes == 2 * 5 + 12
+        assert (
+            len(samples) == 119 and glove.dropped_records == 1 and glove.dropped_bytes == 2 * 5 + 12
+        )
         assert proc.wait(timeout=10) == 0
         assert "sent 119 records, 1 torn, 10 garbage bytes" in proc.stderr.read()
     finally:
@@ -241,8 +307,11 @@ def test_endless_garbage_times_out_instead_of_hanging():
     dev = _Babbler()
     try:
         t0 = time.monotonic()
-        with pytest.raises(GloveTimeoutError, match=r"sends bytes but no valid CyberGlove II record came for the "
-                           r"start-up poll \(G\) within 0.1 s \(\d+ bytes dropped\); wrong baud rate"):
+        with pytest.raises(
+            GloveTimeoutError,
+            match=r"sends bytes but no valid CyberGlove II record came for the "
+            r"start-up poll \(G\) within 0.1 s \(\d+ bytes dropped\); wrong baud rate",
+        ):
             CyberGloveII(dev.port, timeout_s=0.1)
         assert time.monotonic() - t0 < 0.1 + 0.02 + SLACK_S
     finally:
@@ -250,10 +319,16 @@ def test_endless_garbage_times_out_instead_of_hanging():
 
 
 def test_endless_garbage_mid_stream_times_out_after_the_last_record(raw):
-    with CyberGloveEmulator(raw, realtime=True, babble_after=20) as emu, CyberGloveII(emu.port, timeout_s=0.2) as glove:
+    with (
+        CyberGloveEmulator(raw, realtime=True, babble_after=20) as emu,
+        CyberGloveII(emu.port, timeout_s=0.2) as glove,
+    ):
         got = 0
-        with pytest.raises(GloveTimeoutError, match=r"sends bytes but no valid CyberGlove II record came for the next "
-                           r"record within 0.2 s"):
+        with pytest.raises(
+            GloveTimeoutError,
+            match=r"sends bytes but no valid CyberGlove II record came for the next "
+            r"record within 0.2 s",
+        ):
             for _ in glove:
                 got += 1
                 t_last = time.monotonic()

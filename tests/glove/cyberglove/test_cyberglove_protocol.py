@@ -93,7 +93,9 @@ def test_unplugged_status_is_reported_not_dropped():
 @pytest.mark.parametrize("code", sorted(ERROR_CODES))
 def test_error_replies_are_events(code):
     p = RecordParser()
-    out = p.feed(encode_record(bytes([7] * 22), 1) + b"e" + code.encode() + encode_record(bytes([8] * 22), 1))
+    out = p.feed(
+        encode_record(bytes([7] * 22), 1) + b"e" + code.encode() + encode_record(bytes([8] * 22), 1)
+    )
     assert [type(e) for e in out] == [RawRecord, ErrorReply, RawRecord]
     assert out[1].code == code and out[1].meaning == ERROR_CODES[code]
     assert p.dropped_bytes == 0
@@ -155,7 +157,13 @@ def test_records_survive_any_chunking_and_clean_garbage(items, cuts):
 @settings(max_examples=150, deadline=None)
 @given(
     st.lists(
-        st.tuples(sensor_bytes, statuses, st.booleans(), st.integers(min_value=1, max_value=24), clean_garbage),
+        st.tuples(
+            sensor_bytes,
+            statuses,
+            st.booleans(),
+            st.integers(min_value=1, max_value=24),
+            clean_garbage,
+        ),
         min_size=1,
         max_size=12,
     ),
@@ -200,4 +208,4 @@ def test_arbitrary_garbage_then_records_resyncs(garbage, records):
     sync = encode_record(bytes([1] * 22), 1)
     stream = garbage + sync + sync + b"".join(encode_record(r, s) for r, s in records)
     out = [e for e in RecordParser().feed(stream) if isinstance(e, RawRecord)]
-    assert [(r.raw, r.status) for r in out[-len(records):]] == list(records)
+    assert [(r.raw, r.status) for r in out[-len(records) :]] == list(records)

@@ -6,9 +6,6 @@ import numpy as np
 import pytest
 
 from glove.calibration import Calibration
-from glove.errors import DatasetError
-from glove.layout import N_SENSORS, RANGE_HI_DEG, RANGE_LO_DEG
-from glove.io.recording import Phase, load_recording
 from glove.datasets.uc2017 import (
     GESTURE_CLASSES,
     HEADER,
@@ -18,6 +15,9 @@ from glove.datasets.uc2017 import (
     load_uc2017,
     to_recording,
 )
+from glove.errors import DatasetError
+from glove.io.recording import Phase, load_recording
+from glove.layout import N_SENSORS, RANGE_HI_DEG, RANGE_LO_DEG
 
 REAL = default_path()
 
@@ -117,29 +117,40 @@ def test_near_constant_channel_keeps_the_default_gain():
 
 
 def test_missing_file_names_the_path_and_the_env_variable(tmp_path):
-    with pytest.raises(DatasetError, match=r"nope\.csv: no such UC2017 file \(set \$GLOVE_TELEOP_UC2017"):
+    with pytest.raises(
+        DatasetError, match=r"nope\.csv: no such UC2017 file \(set \$GLOVE_TELEOP_UC2017"
+    ):
         load_uc2017(tmp_path / "nope.csv")
 
 
 def test_bad_header_names_line_1_and_the_column(tmp_path):
     p = _write(tmp_path, [_row()], header=",".join(HEADER).replace("s05", "x05"))
-    with pytest.raises(DatasetError, match=r"uc\.csv, line 1, column 7: header expected 's05', got 'x05'"):
+    with pytest.raises(
+        DatasetError, match=r"uc\.csv, line 1, column 7: header expected 's05', got 'x05'"
+    ):
         load_uc2017(p)
 
 
 def test_non_integer_cell_names_line_and_column(tmp_path):
     rows = [_row(), _row()]
     rows[1][5] = "abc"
-    with pytest.raises(DatasetError, match=r"uc\.csv, line 3, column 6 \(s04\): expected an integer 0–255, got 'abc'"):
+    with pytest.raises(
+        DatasetError,
+        match=r"uc\.csv, line 3, column 6 \(s04\): expected an integer 0–255, got 'abc'",
+    ):
         load_uc2017(_write(tmp_path, rows))
 
 
 def test_out_of_range_byte_and_class_are_refused(tmp_path):
     rows = [_row()]
     rows[0][23] = 256
-    with pytest.raises(DatasetError, match=r"line 2, column 24 \(s22\): expected an integer 0–255, got 256"):
+    with pytest.raises(
+        DatasetError, match=r"line 2, column 24 \(s22\): expected an integer 0–255, got 256"
+    ):
         load_uc2017(_write(tmp_path, rows))
-    with pytest.raises(DatasetError, match=r"line 2, column 2 \(gesture\): expected an integer 1–24, got 25"):
+    with pytest.raises(
+        DatasetError, match=r"line 2, column 2 \(gesture\): expected an integer 1–24, got 25"
+    ):
         load_uc2017(_write(tmp_path, [_row(gesture=25)]))
 
 

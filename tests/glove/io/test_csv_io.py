@@ -4,15 +4,17 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from tests.support.glove_fixtures import assert_recordings_equal, recordings, simple_recording
 from hypothesis import HealthCheck, given, settings
 
-from glove.io.csv_io import BASE_COLUMNS, RAW_COLUMNS, load_csv, save_csv
 from glove.errors import RecordingError
+from glove.io.csv_io import BASE_COLUMNS, RAW_COLUMNS, load_csv, save_csv
 from glove.io.recording import NO_LABEL, Phase, load_recording
+from tests.support.glove_fixtures import assert_recordings_equal, recordings, simple_recording
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(
+    max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
 @given(recordings())
 def test_csv_round_trip_is_exact(tmp_path, rec):
     path = save_csv(rec, tmp_path / "r.csv")
@@ -40,7 +42,9 @@ def test_layout_header_comment_then_named_columns(tmp_path):
 def test_file_from_another_tool_without_header_comment(tmp_path):
     cols = ["t_s", *BASE_COLUMNS[1:23], "label"]
     rows = [",".join(cols)]
-    rows += [",".join([str(0.01 * i)] + ["1.5"] * 22 + [["", "grip", "point"][i % 3]]) for i in range(6)]
+    rows += [
+        ",".join([str(0.01 * i)] + ["1.5"] * 22 + [["", "grip", "point"][i % 3]]) for i in range(6)
+    ]
     p = tmp_path / "other.csv"
     p.write_text("\n".join(rows) + "\n")
     rec = load_csv(p)
@@ -60,15 +64,38 @@ def _corrupt(tmp_path, line_no: int, col: int, value: str):
     return p
 
 
-@pytest.mark.parametrize(("line", "col", "value", "msg"), [
-    (4, 5, "abc", r"r\.csv, line 4, column 5 \(thumb_abd_deg\): expected a number, got 'abc'"),
-    (3, 2, "nan", r"r\.csv, line 3, column 2 \(thumb_rot_deg\): expected a finite number, got 'nan'"),
-    (5, 24, "2", r"r\.csv, line 5, column 24 \(button\): expected 0 or 1, got '2'"),
-    (3, 25, "nosuch", r"r\.csv, line 3, column 25 \(label\): class 'nosuch' is not one of the header's class_names"),
-    (6, 26, "WAVING", r"r\.csv, line 6, column 26 \(phase\): expected a phase \(UNKNOWN, HOLD, TRANSITION, REST\)"),
-    (4, 28, "256", r"r\.csv, line 4, column 28 \(raw_thumb_rot\): expected an integer 0-255, got 256"),
-    (5, 1, "-1.0", r"r\.csv, line 5: t_s=-1.0 is before the previous row's 0.015"),
-])
+@pytest.mark.parametrize(
+    ("line", "col", "value", "msg"),
+    [
+        (4, 5, "abc", r"r\.csv, line 4, column 5 \(thumb_abd_deg\): expected a number, got 'abc'"),
+        (
+            3,
+            2,
+            "nan",
+            r"r\.csv, line 3, column 2 \(thumb_rot_deg\): expected a finite number, got 'nan'",
+        ),
+        (5, 24, "2", r"r\.csv, line 5, column 24 \(button\): expected 0 or 1, got '2'"),
+        (
+            3,
+            25,
+            "nosuch",
+            r"r\.csv, line 3, column 25 \(label\): class 'nosuch' is not one of the header's class_names",
+        ),
+        (
+            6,
+            26,
+            "WAVING",
+            r"r\.csv, line 6, column 26 \(phase\): expected a phase \(UNKNOWN, HOLD, TRANSITION, REST\)",
+        ),
+        (
+            4,
+            28,
+            "256",
+            r"r\.csv, line 4, column 28 \(raw_thumb_rot\): expected an integer 0-255, got 256",
+        ),
+        (5, 1, "-1.0", r"r\.csv, line 5: t_s=-1.0 is before the previous row's 0.015"),
+    ],
+)
 def test_bad_cells_name_file_line_and_column(tmp_path, line, col, value, msg):
     p = _corrupt(tmp_path, line, col, value)
     before = p.read_bytes()
@@ -87,13 +114,18 @@ def test_short_row_and_unknown_column_and_bad_header(tmp_path):
     with pytest.raises(RecordingError, match=r"r\.csv, line 2: unknown column\(s\) extra"):
         load_csv(p)
     p.write_text("\n".join([lines[0].replace('"version": 1', '"version": 7'), *lines[1:]]) + "\n")
-    with pytest.raises(RecordingError, match=r"r\.csv, line 1: unknown recording version 7; this build reads version 1"):
+    with pytest.raises(
+        RecordingError,
+        match=r"r\.csv, line 1: unknown recording version 7; this build reads version 1",
+    ):
         load_csv(p)
     p.write_text("# {not json\n" + "\n".join(lines[1:]) + "\n")
     with pytest.raises(RecordingError, match=r"r\.csv, line 1: the '#' header line is not JSON"):
         load_csv(p)
     p.write_text("t_s,thumb_rot_deg\n0.0,1.0\n")
-    with pytest.raises(RecordingError, match=r"r\.csv, line 1: missing column\(s\) thumb_mcp_deg, thumb_ip_deg"):
+    with pytest.raises(
+        RecordingError, match=r"r\.csv, line 1: missing column\(s\) thumb_mcp_deg, thumb_ip_deg"
+    ):
         load_csv(p)
 
 

@@ -7,20 +7,22 @@ import zipfile
 
 import numpy as np
 import pytest
-from tests.support.glove_fixtures import assert_recordings_equal, recordings, simple_recording
 from hypothesis import HealthCheck, given, settings
 
 from glove.calibration import Calibration
 from glove.errors import RecordingError
-from glove.layout import N_SENSORS
 from glove.io.recording import FORMAT_NAME, NO_LABEL, Phase, Recording, load_recording
+from glove.layout import N_SENSORS
 from glove.sample import GloveSample
+from tests.support.glove_fixtures import assert_recordings_equal, recordings, simple_recording
 
 # pickle.dumps({"t": [0.0]}) written out, so the project never imports pickle (DESIGN: no pickle anywhere).
 PICKLED_DICT = b"\x80\x04\x95\x14\x00\x00\x00\x00\x00\x00\x00}\x94\x8c\x01t\x94]\x94G\x00\x00\x00\x00\x00\x00\x00\x00as."
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(
+    max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
 @given(recordings())
 def test_save_then_load_is_exact(tmp_path, rec):
     path = rec.save(tmp_path / "r")
@@ -49,7 +51,9 @@ def test_from_samples_builds_labels_and_class_names():
 
 def test_concatenate_restarts_time_and_merges_classes():
     a, b = simple_recording(20, seed=1), simple_recording(10, seed=2)
-    b = Recording(t=b.t + 5, angles=b.angles, button=b.button, label=np.full(10, 0), class_names=("open",))
+    b = Recording(
+        t=b.t + 5, angles=b.angles, button=b.button, label=np.full(10, 0), class_names=("open",)
+    )
     c = Recording.concatenate([a, b])
     assert len(c) == 30 and c.class_names == ("fist", "open")
     assert c.t[20] == pytest.approx(a.t[-1] + a.period_s)
@@ -69,18 +73,29 @@ def test_has_truth():
     assert not Recording(t=[0.0], angles=np.zeros((1, N_SENSORS)), button=[False]).has_truth
 
 
-@pytest.mark.parametrize(("kw", "msg"), [
-    ({"angles": np.zeros((2, 21))}, r"angles must have shape \(2, 22\), got \(2, 21\)"),
-    ({"t": [1.0, 0.5]}, r"t must not decrease, but t\[1\]=0.5 < t\[0\]=1.0"),
-    ({"t": [0.0, np.nan]}, r"t\[1\] is not finite"),
-    ({"label": [0, 5]}, r"label\[1\]=5 is not -1 or an index into the 1 class names"),
-    ({"phase": [1, 9]}, r"phase\[1\]=9 is not one of \[0, 1, 2, 3\]"),
-    ({"period_s": 0.0}, r"period_s must be a positive number of seconds, got 0.0"),
-    ({"raw": np.zeros((2, N_SENSORS), np.int64)}, r"raw must be uint8 of shape \(2, 22\), got int64"),
-    ({"meta": {"x": object()}}, r"meta must be JSON-serialisable"),
-])
+@pytest.mark.parametrize(
+    ("kw", "msg"),
+    [
+        ({"angles": np.zeros((2, 21))}, r"angles must have shape \(2, 22\), got \(2, 21\)"),
+        ({"t": [1.0, 0.5]}, r"t must not decrease, but t\[1\]=0.5 < t\[0\]=1.0"),
+        ({"t": [0.0, np.nan]}, r"t\[1\] is not finite"),
+        ({"label": [0, 5]}, r"label\[1\]=5 is not -1 or an index into the 1 class names"),
+        ({"phase": [1, 9]}, r"phase\[1\]=9 is not one of \[0, 1, 2, 3\]"),
+        ({"period_s": 0.0}, r"period_s must be a positive number of seconds, got 0.0"),
+        (
+            {"raw": np.zeros((2, N_SENSORS), np.int64)},
+            r"raw must be uint8 of shape \(2, 22\), got int64",
+        ),
+        ({"meta": {"x": object()}}, r"meta must be JSON-serialisable"),
+    ],
+)
 def test_invalid_recordings_are_refused_with_the_field_named(kw, msg):
-    base = {"t": [0.0, 0.015], "angles": np.zeros((2, N_SENSORS)), "button": [0, 0], "class_names": ("a",)}
+    base = {
+        "t": [0.0, 0.015],
+        "angles": np.zeros((2, N_SENSORS)),
+        "button": [0, 0],
+        "class_names": ("a",),
+    }
     with pytest.raises(RecordingError, match=msg):
         Recording(**{**base, **kw})
 
@@ -88,15 +103,22 @@ def test_invalid_recordings_are_refused_with_the_field_named(kw, msg):
 def test_nan_angle_names_sample_and_channel():
     angles = np.zeros((3, N_SENSORS))
     angles[2, 7] = np.nan
-    with pytest.raises(RecordingError, match=r"angles\[2, 7\] is not finite \(sample 2, channel 7\)"):
+    with pytest.raises(
+        RecordingError, match=r"angles\[2, 7\] is not finite \(sample 2, channel 7\)"
+    ):
         Recording(t=[0, 1, 2], angles=angles, button=[0, 0, 0])
 
 
 # ------------------------------------------------------------------------------------ bad files
 def _arrays(rec: Recording) -> dict:
     return {
-        "header": np.frombuffer(json.dumps(rec.header()).encode(), np.uint8), "t": rec.t, "angles": rec.angles,
-        "button": rec.button, "label": rec.label, "phase": rec.phase, "user": rec.user,
+        "header": np.frombuffer(json.dumps(rec.header()).encode(), np.uint8),
+        "t": rec.t,
+        "angles": rec.angles,
+        "button": rec.button,
+        "label": rec.label,
+        "phase": rec.phase,
+        "user": rec.user,
     }
 
 
@@ -121,33 +143,69 @@ def _bad_files(tmp_path):
     rec.save(good)
     data = good.read_bytes()
     return {
-        "missing array": (_write(tmp_path / "m.npz", **{k: v for k, v in ok.items() if k != "label"}),
-                          r"m\.npz: missing array\(s\) label; not a glove-teleop-recording file\?"),
-        "wrong shape": (_write(tmp_path / "s.npz", **{**ok, "angles": rec.angles[:, :21]}),
-                        r"s\.npz: array 'angles' must have shape \(5, 22\), got \(5, 21\)"),
-        "wrong length": (_write(tmp_path / "l.npz", **{**ok, "button": rec.button[:4]}),
-                         r"l\.npz: array 'button' must have shape \(5,\), got \(4,\)"),
-        "nan": (_write(tmp_path / "n.npz", **{**ok, "angles": nan}),
-                r"n\.npz: angles\[3, 4\] is not finite \(sample 3, channel 4\)"),
-        "unknown version": (_write(tmp_path / "v.npz", **{**ok, "header": _header(version=2)}),
-                            r"v\.npz: unknown recording version 2; this build reads version 1"),
-        "other format": (_write(tmp_path / "f.npz", **{**ok, "header": _header(format="other")}),
-                         rf"f\.npz: header format is 'other', expected '{FORMAT_NAME}'"),
-        "header not json": (_write(tmp_path / "h.npz", **{**ok, "header": np.frombuffer(b"{nope", np.uint8)}),
-                            r"h\.npz: header is not UTF-8 JSON"),
-        "class names not a list": (_write(tmp_path / "c.npz", **{**ok, "header": _header(class_names="ab")}),
-                                   r"c\.npz: header class_names must be a list of strings, got 'ab'"),
-        "bad calibration": (_write(tmp_path / "k.npz", **{**ok, "header": _header(calibration={"gain_deg_per_count": [1]})}),
-                            r"k\.npz: header calibration: missing field\(s\) offset_deg"),
-        "float labels": (_write(tmp_path / "d.npz", **{**ok, "label": rec.label.astype(np.float64)}),
-                         r"d\.npz: array 'label' has dtype float64, expected a i-kind array"),
-        "pickled payload": (_write(tmp_path / "p.npz", **{**ok, "meta": np.array([{"a": 1}], dtype=object)}),
-                            r"p\.npz: holds a pickled \(object\) payload, which is refused"),
-        "truncated": (_bytes(tmp_path / "t.npz", data[: len(data) // 2]), r"t\.npz: not a readable \.npz recording"),
-        "not a zip": (_bytes(tmp_path / "z.npz", b"hello, not a zip\n"), r"z\.npz: not a readable \.npz recording \(not a zip archive\)"),
-        "empty file": (_bytes(tmp_path / "e.npz", b""), r"e\.npz: not a readable \.npz recording \(an empty file\)"),
-        "pickle file": (_bytes(tmp_path / "pk.npz", PICKLED_DICT),
-                        r"pk\.npz: not a readable \.npz recording \(a pickle, which is refused\)"),
+        "missing array": (
+            _write(tmp_path / "m.npz", **{k: v for k, v in ok.items() if k != "label"}),
+            r"m\.npz: missing array\(s\) label; not a glove-teleop-recording file\?",
+        ),
+        "wrong shape": (
+            _write(tmp_path / "s.npz", **{**ok, "angles": rec.angles[:, :21]}),
+            r"s\.npz: array 'angles' must have shape \(5, 22\), got \(5, 21\)",
+        ),
+        "wrong length": (
+            _write(tmp_path / "l.npz", **{**ok, "button": rec.button[:4]}),
+            r"l\.npz: array 'button' must have shape \(5,\), got \(4,\)",
+        ),
+        "nan": (
+            _write(tmp_path / "n.npz", **{**ok, "angles": nan}),
+            r"n\.npz: angles\[3, 4\] is not finite \(sample 3, channel 4\)",
+        ),
+        "unknown version": (
+            _write(tmp_path / "v.npz", **{**ok, "header": _header(version=2)}),
+            r"v\.npz: unknown recording version 2; this build reads version 1",
+        ),
+        "other format": (
+            _write(tmp_path / "f.npz", **{**ok, "header": _header(format="other")}),
+            rf"f\.npz: header format is 'other', expected '{FORMAT_NAME}'",
+        ),
+        "header not json": (
+            _write(tmp_path / "h.npz", **{**ok, "header": np.frombuffer(b"{nope", np.uint8)}),
+            r"h\.npz: header is not UTF-8 JSON",
+        ),
+        "class names not a list": (
+            _write(tmp_path / "c.npz", **{**ok, "header": _header(class_names="ab")}),
+            r"c\.npz: header class_names must be a list of strings, got 'ab'",
+        ),
+        "bad calibration": (
+            _write(
+                tmp_path / "k.npz",
+                **{**ok, "header": _header(calibration={"gain_deg_per_count": [1]})},
+            ),
+            r"k\.npz: header calibration: missing field\(s\) offset_deg",
+        ),
+        "float labels": (
+            _write(tmp_path / "d.npz", **{**ok, "label": rec.label.astype(np.float64)}),
+            r"d\.npz: array 'label' has dtype float64, expected a i-kind array",
+        ),
+        "pickled payload": (
+            _write(tmp_path / "p.npz", **{**ok, "meta": np.array([{"a": 1}], dtype=object)}),
+            r"p\.npz: holds a pickled \(object\) payload, which is refused",
+        ),
+        "truncated": (
+            _bytes(tmp_path / "t.npz", data[: len(data) // 2]),
+            r"t\.npz: not a readable \.npz recording",
+        ),
+        "not a zip": (
+            _bytes(tmp_path / "z.npz", b"hello, not a zip\n"),
+            r"z\.npz: not a readable \.npz recording \(not a zip archive\)",
+        ),
+        "empty file": (
+            _bytes(tmp_path / "e.npz", b""),
+            r"e\.npz: not a readable \.npz recording \(an empty file\)",
+        ),
+        "pickle file": (
+            _bytes(tmp_path / "pk.npz", PICKLED_DICT),
+            r"pk\.npz: not a readable \.npz recording \(a pickle, which is refused\)",
+        ),
     }
 
 
@@ -156,9 +214,23 @@ def _bytes(path, data):
     return path
 
 
-CASES = ["missing array", "wrong shape", "wrong length", "nan", "unknown version", "other format",
-         "header not json", "class names not a list", "bad calibration", "float labels", "pickled payload",
-         "truncated", "not a zip", "empty file", "pickle file"]
+CASES = [
+    "missing array",
+    "wrong shape",
+    "wrong length",
+    "nan",
+    "unknown version",
+    "other format",
+    "header not json",
+    "class names not a list",
+    "bad calibration",
+    "float labels",
+    "pickled payload",
+    "truncated",
+    "not a zip",
+    "empty file",
+    "pickle file",
+]
 
 
 @pytest.mark.parametrize("case", CASES)
@@ -176,7 +248,10 @@ def test_missing_file_and_folders(tmp_path):
     with pytest.raises(RecordingError, match=r"is a folder, expected a recording file \(\.npz\)"):
         load_recording(tmp_path)
     (tmp_path / "r.npz.partial").mkdir()
-    with pytest.raises(RecordingError, match=r"side folder of an interrupted recording; recover it with `glove-teleop info"):
+    with pytest.raises(
+        RecordingError,
+        match=r"side folder of an interrupted recording; recover it with `glove-teleop info",
+    ):
         load_recording(tmp_path / "r.npz.partial")
 
 

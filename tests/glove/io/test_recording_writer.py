@@ -7,24 +7,32 @@ import shutil
 
 import numpy as np
 import pytest
-from tests.support.glove_fixtures import assert_recordings_equal, simple_recording
 
 from glove.errors import RecordingError
 from glove.io.recording import Phase, load_recording
 from glove.io.recording_writer import RecordingWriter, partial_dir, recover_recording
+from tests.support.glove_fixtures import assert_recordings_equal, simple_recording
 
 
 def _fill(w: RecordingWriter, rec, n=None):
     for i, s in enumerate(rec.samples()):
         if n is not None and i >= n:
             break
-        w.append(s, raw=rec.raw[i], label=rec.label_of(i), phase=int(rec.phase[i]), user=int(rec.user[i]))
+        w.append(
+            s, raw=rec.raw[i], label=rec.label_of(i), phase=int(rec.phase[i]), user=int(rec.user[i])
+        )
 
 
 def test_writer_output_equals_the_recording_it_was_fed(tmp_path):
     rec = simple_recording(95)
-    with RecordingWriter(tmp_path / "r.npz", calibration=rec.calibration, source="test", meta={"seed": 0},
-                         class_names=rec.class_names, chunk_samples=10) as w:
+    with RecordingWriter(
+        tmp_path / "r.npz",
+        calibration=rec.calibration,
+        source="test",
+        meta={"seed": 0},
+        class_names=rec.class_names,
+        chunk_samples=10,
+    ) as w:
         _fill(w, rec)
         assert len(list(partial_dir(w.path).glob("chunk-*.npz"))) == 9
     assert not partial_dir(tmp_path / "r.npz").exists()
@@ -45,15 +53,25 @@ def test_drop_counters_and_new_class_names_reach_the_final_file(tmp_path):
 
 def test_an_interrupted_recording_is_recovered_up_to_the_last_chunk(tmp_path):
     rec = simple_recording(57)
-    w = RecordingWriter(tmp_path / "r.npz", calibration=rec.calibration, source="test", chunk_samples=10,
-                        class_names=rec.class_names, meta={"seed": 0})
+    w = RecordingWriter(
+        tmp_path / "r.npz",
+        calibration=rec.calibration,
+        source="test",
+        chunk_samples=10,
+        class_names=rec.class_names,
+        meta={"seed": 0},
+    )
     _fill(w, rec)
     w.set_dropped(3, 1)
     w.flush()
     # the process dies here: no close(); a stray temp file from a chunk write in progress
     (w.partial / ".chunk-000006.npz.123.tmp").write_bytes(b"half a chunk")
     got = recover_recording(tmp_path / "r.npz", save_to=tmp_path / "recovered.npz")
-    assert len(got) == 57 and np.array_equal(got.angles, rec.angles) and np.array_equal(got.raw, rec.raw)
+    assert (
+        len(got) == 57
+        and np.array_equal(got.angles, rec.angles)
+        and np.array_equal(got.raw, rec.raw)
+    )
     assert (got.dropped_bytes, got.dropped_records) == (3, 1)
     assert load_recording(tmp_path / "recovered.npz").header() == got.header()
 
@@ -82,7 +100,10 @@ def test_writer_refuses_to_clobber(tmp_path):
     with pytest.raises(RecordingError, match=r"r\.npz exists; choose another name"):
         RecordingWriter(tmp_path / "r.npz")
     (tmp_path / "q.npz.partial").mkdir()
-    with pytest.raises(RecordingError, match=r"q\.npz\.partial exists: an interrupted recording is there; recover it"):
+    with pytest.raises(
+        RecordingError,
+        match=r"q\.npz\.partial exists: an interrupted recording is there; recover it",
+    ):
         RecordingWriter(tmp_path / "q.npz")
     with pytest.raises(RecordingError, match=r"folder .*missing does not exist"):
         RecordingWriter(tmp_path / "missing" / "r.npz")
@@ -119,7 +140,10 @@ def test_append_validation(tmp_path):
 
 def test_context_manager_closes_on_an_exception(tmp_path):
     rec = simple_recording(7)
-    with pytest.raises(KeyboardInterrupt), RecordingWriter(tmp_path / "r.npz", chunk_samples=100) as w:
+    with (
+        pytest.raises(KeyboardInterrupt),
+        RecordingWriter(tmp_path / "r.npz", chunk_samples=100) as w,
+    ):
         _fill(w, rec)
         raise KeyboardInterrupt
     assert len(load_recording(tmp_path / "r.npz")) == 7 and not w.partial.exists()
@@ -143,7 +167,11 @@ def test_phase_and_user_defaults(tmp_path):
         for s in rec.samples():
             w.append(s)
     back = load_recording(tmp_path / "r.npz")
-    assert back.user.tolist() == [9] * 4 and set(back.phase.tolist()) == {Phase.UNKNOWN} and back.raw is None
+    assert (
+        back.user.tolist() == [9] * 4
+        and set(back.phase.tolist()) == {Phase.UNKNOWN}
+        and back.raw is None
+    )
 
 
 def test_discard_removes_the_side_folder_and_writes_nothing(tmp_path):

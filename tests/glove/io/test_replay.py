@@ -6,13 +6,13 @@ import time
 
 import numpy as np
 import pytest
-from tests.support.glove_fixtures import simple_recording
 
-from glove.io.csv_io import save_csv
 from glove.errors import GloveValueError, RecordingError
+from glove.io.csv_io import save_csv
 from glove.io.recording import Phase
 from glove.io.replay import ReplaySource
 from glove.source import SourceClosedError
+from tests.support.glove_fixtures import simple_recording
 
 
 class FakeClock:

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from glove.errors import GloveValueError
+from glove.layout import CHANNEL_NAMES, RANGE_HI_DEG, RANGE_LO_DEG, channel_index
 from glove.sim.handshapes import (
     PAPER_GESTURES,
     TEST4_GESTURES,
@@ -18,7 +19,6 @@ from glove.sim.handshapes import (
     rest_pose,
     shape,
 )
-from glove.layout import CHANNEL_NAMES, RANGE_HI_DEG, RANGE_LO_DEG, channel_index
 from glove.sim.motion import FINGER_GROUPS
 
 

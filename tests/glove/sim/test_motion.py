@@ -6,8 +6,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from glove.errors import GloveValueError
-from glove.sim.motion import FINGER_GROUPS, GROUP_OF_CHANNEL, MotionBuilder, finger_windows, min_jerk
 from glove.io.recording import NO_LABEL, Phase
+from glove.sim.motion import (
+    FINGER_GROUPS,
+    GROUP_OF_CHANNEL,
+    MotionBuilder,
+    finger_windows,
+    min_jerk,
+)
 
 
 def test_min_jerk_starts_and_ends_at_rest():

@@ -9,8 +9,8 @@ from hypothesis import strategies as st
 
 from glove.calibration import Calibration
 from glove.layout import RANGE_HI_DEG, RANGE_LO_DEG, SAMPLE_PERIOD_S, channel_index
-from glove.sim.sensor_model import COUPLED_ABDUCTION, cross_couple, drift_deg, sense, tremor_deg
 from glove.sim.config import SimConfig
+from glove.sim.sensor_model import COUPLED_ABDUCTION, cross_couple, drift_deg, sense, tremor_deg
 from glove.sim.synthetic_user import SyntheticUser
 
 MID_DEG = 0.5 * (RANGE_LO_DEG + RANGE_HI_DEG)  # far from saturation for any user

@@ -78,5 +78,8 @@ def test_a_common_finger_lag_is_added_to_every_users_own_random_lag():
 
 @pytest.mark.parametrize("bad", [(0.1,) * 5, (0.0, 0.0, 0.0, 0.0, 0.0, float("nan")), "thumb"])
 def test_a_finger_lag_bias_must_be_one_finite_number_per_finger_group(bad):
-    with pytest.raises(GloveValueError, match=r"SimConfig.finger_lag_bias: expected 6 finite numbers \(one per finger group\)"):
+    with pytest.raises(
+        GloveValueError,
+        match=r"SimConfig.finger_lag_bias: expected 6 finite numbers \(one per finger group\)",
+    ):
         SimConfig(finger_lag_bias=bad)

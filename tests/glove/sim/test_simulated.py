@@ -9,11 +9,11 @@ import pytest
 
 from glove.calibration import Calibration
 from glove.errors import GloveValueError
-from glove.sim.handshapes import nearest_shapes, pairwise_distances_deg
-from glove.layout import RANGE_HI_DEG, RANGE_LO_DEG
 from glove.io.recording import NO_LABEL, Phase, load_recording
-from glove.sim.scripts import paper_test_sequence, scripted, training_demonstrations
+from glove.layout import RANGE_HI_DEG, RANGE_LO_DEG
 from glove.sim.config import SimConfig
+from glove.sim.handshapes import nearest_shapes, pairwise_distances_deg
+from glove.sim.scripts import paper_test_sequence, scripted, training_demonstrations
 from glove.sim.simulated import (
     CLASS_NAMES,
     SimulatedGlove,
@@ -40,7 +40,10 @@ def _runs(rec):
     edges = np.flatnonzero(np.diff(key)) + 1
     starts = np.concatenate(([0], edges))
     ends = np.concatenate((edges, [len(rec)]))
-    return [(int(rec.label[s]), int(rec.phase[s]), int(e - s)) for s, e in zip(starts, ends, strict=True)]
+    return [
+        (int(rec.label[s]), int(rec.phase[s]), int(e - s))
+        for s, e in zip(starts, ends, strict=True)
+    ]
 
 
 def test_ground_truth_follows_the_script(user):

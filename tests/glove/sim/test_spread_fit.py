@@ -7,11 +7,10 @@ import numpy as np
 import pytest
 
 from glove.errors import DatasetError
-from glove.layout import N_SENSORS
 from glove.io.recording import Phase, Recording
+from glove.layout import N_SENSORS
 from glove.sim.config import SimConfig
 from glove.sim.spread_fit import hold_snapshots, spread_table
-from glove.datasets.uc2017 import default_path as uc2017_path
 
 
 def test_spread_table_of_an_additive_model():
@@ -72,8 +71,6 @@ def test_fit_tails_recovers_a_known_mixture():
     x = scale * rng.standard_normal((user.size, N_SENSORS))
     p, k = fit_tails(spread_table(x, user, label, "mixture"))
     assert p == pytest.approx(0.1, abs=0.04) and k == pytest.approx(3.0, rel=0.15)
-
-
 
 
 def test_shipped_fit_is_what_the_real_data_gives_with_the_current_defaults():

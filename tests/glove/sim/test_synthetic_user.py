@@ -5,8 +5,8 @@ import pytest
 
 from glove.calibration import Calibration
 from glove.errors import GloveValueError
-from glove.sim.handshapes import TEST4_GESTURES, shape
 from glove.sim.config import SimConfig
+from glove.sim.handshapes import TEST4_GESTURES, shape
 from glove.sim.synthetic_user import FLEX_CHANNELS, SyntheticUser
 
 

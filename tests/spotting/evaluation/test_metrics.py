@@ -7,8 +7,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from glove.layout import N_SENSORS, SAMPLE_PERIOD_S
 from glove.io.recording import NO_LABEL, Phase, Recording
+from glove.layout import N_SENSORS, SAMPLE_PERIOD_S
 from spotting.errors import TrainingDataError
 from spotting.evaluation.metrics import Outcome, StreamMetrics, static_metrics, stream_metrics
 

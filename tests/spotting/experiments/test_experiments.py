@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from spotting.experiments import runner as experiments
 from spotting.errors import SpottingError
-from spotting.experiments.runner import TESTS, ExperimentSettings, run_experiments
+from spotting.experiments import runner as experiments
 from spotting.experiments.paper_values import PAPER_TESTS
+from spotting.experiments.runner import TESTS, ExperimentSettings, run_experiments
 
 
 def test_the_four_tests_follow_the_paper():

@@ -2,15 +2,13 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
-from tests.support import uc2017_synth as _uc2017_synth
 import numpy as np
 import pytest
 
 from glove.datasets.uc2017 import default_path, load_uc2017
 from spotting.errors import SpottingError, TrainingDataError
 from spotting.experiments.uc2017_louo import LouoSettings, evaluate_louo, per_user_standardise
+from tests.support import uc2017_synth as _uc2017_synth
 
 QUICK = LouoSettings(paper_epochs=1500, ours_epochs=80, ensemble=1)
 

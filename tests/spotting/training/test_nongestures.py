@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from tests.support import synth as _synth
 import numpy as np
 import pytest
 
@@ -11,6 +10,7 @@ from spotting.features import Scaler
 from spotting.training.kmeans import kmeans
 from spotting.training.nongestures import manual_nongestures, mined_nongestures, random_nongestures
 from spotting.training.training_set import build_training_set
+from tests.support import synth as _synth
 
 
 @pytest.fixture(scope="module")

@@ -2,15 +2,15 @@
 
 from __future__ import annotations
 
-from tests.support import synth as _synth
 import numpy as np
 import pytest
 
 from glove.io.recording import Phase
-from spotting.errors import TrainingDataError
 from spotting.config import SpotterConfig
+from spotting.errors import TrainingDataError
 from spotting.training.pipeline import train_spotter
 from spotting.training.training_set import build_training_set, spaced
+from tests.support import synth as _synth
 
 G = [f"G{i}" for i in range(1, 7)]
 

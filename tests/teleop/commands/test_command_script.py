@@ -8,13 +8,13 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from teleop.commands.command import Command
 from teleop.commands.script import (
     ScriptEntry,
     format_command_script,
     parse_command_script,
     script_duration_s,
 )
-from teleop.commands.command import Command
 from teleop.errors import CommandError
 
 

@@ -13,15 +13,22 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from teleop.errors import TeleopError
 from teleop.control.trajectory import Trajectory
+from teleop.errors import TeleopError
 
 GOLDEN = sorted((Path(__file__).resolve().parents[2] / "golden").glob("*.npz"))
 
 
 def test_there_are_golden_trajectories():
     names = {p.stem for p in GOLDEN}
-    assert {"translations", "rotations", "save_return", "latched", "fence", "pick_and_place"} <= names
+    assert {
+        "translations",
+        "rotations",
+        "save_return",
+        "latched",
+        "fence",
+        "pick_and_place",
+    } <= names
 
 
 @pytest.mark.parametrize("path", GOLDEN, ids=[p.stem for p in GOLDEN])

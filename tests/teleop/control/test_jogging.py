@@ -10,14 +10,14 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from teleop.sim.arm_model import ArmModel
-from teleop.sim.cell import Cell
-from teleop.commands.script import ScriptEntry, parse_command_script
 from teleop.commands.command import Command
-from teleop.errors import TeleopError
-from teleop.frames import quat_angle_between, quat_conjugate, quat_multiply, quat_to_rotvec
+from teleop.commands.script import ScriptEntry, parse_command_script
 from teleop.control.jogging import MAX_JOG_SPEED_MPS, JogConfig, JogController, JogMode, JogStatus
 from teleop.control.script_runner import run_script
+from teleop.errors import TeleopError
+from teleop.frames import quat_angle_between, quat_conjugate, quat_multiply, quat_to_rotvec
+from teleop.sim.arm_model import ArmModel
+from teleop.sim.cell import Cell
 
 AXES = {"X": 0, "Y": 1, "Z": 2}
 
@@ -80,7 +80,9 @@ def test_hold_to_jog_halts_when_commands_stop_arriving_but_latched_keeps_going()
     d_hold = hold.tcp_pos_m[0, 0] - hold.tcp_pos_m[-1, 0]
     # hold: ramp to 0.1 m/s in 0.5 s, 0.1 s more, then brake: about 0.1 * 0.7 m
     assert d_hold == pytest.approx(0.07, abs=0.005)
-    assert latched.tcp_pos_m[0, 0] - latched.tcp_pos_m[-1, 0] > 0.17  # 0.1 m/s for 2.1 s less the ramp
+    assert (
+        latched.tcp_pos_m[0, 0] - latched.tcp_pos_m[-1, 0] > 0.17
+    )  # 0.1 m/s for 2.1 s less the ramp
 
 
 def test_stop_halts_smoothly_in_latched_mode():
@@ -93,7 +95,9 @@ def test_stop_halts_smoothly_in_latched_mode():
 
 
 def test_return_to_pose_goes_back_in_a_straight_line_at_jog_speed():
-    r = run("X- 0.8; STOP 0.6; SAVE_POSE 0; Y+ 0.8; Z+ 0.6; RZ+ 0.4; STOP 0.6; RETURN_TO_POSE 3.0; STOP 0.3")
+    r = run(
+        "X- 0.8; STOP 0.6; SAVE_POSE 0; Y+ 0.8; Z+ 0.6; RZ+ 0.4; STOP 0.6; RETURN_TO_POSE 3.0; STOP 0.3"
+    )
     ends = np.cumsum([e.duration_s for e in r.entries])
     i_saved = int(round(ends[2] / 0.01))
     i_ret0 = int(round(ends[6] / 0.01))
@@ -112,7 +116,11 @@ def test_return_to_pose_goes_back_in_a_straight_line_at_jog_speed():
 def test_return_reaches_the_saved_pose_exactly():
     cell = Cell()
     ctrl = JogController(cell)
-    run_script(parse_command_script("X- 0.6; STOP 0.6; SAVE_POSE 0; Y- 0.7; RX+ 0.5; STOP 0.7"), cell=cell, controller=ctrl)
+    run_script(
+        parse_command_script("X- 0.6; STOP 0.6; SAVE_POSE 0; Y- 0.7; RX+ 0.5; STOP 0.7"),
+        cell=cell,
+        controller=ctrl,
+    )
     saved_p, saved_r = ctrl.saved_poses[-1]
     run_script(parse_command_script("RETURN_TO_POSE 3.0; STOP 0.3"), cell=cell, controller=ctrl)
     p, quat = cell.tcp_pose()
@@ -142,7 +150,11 @@ def test_loop_cycles_through_the_saved_poses_until_stop():
 def test_a_jog_command_ends_a_latched_loop():
     cell = Cell()
     ctrl = JogController(cell, JogConfig(mode=JogMode.LATCHED))
-    run_script(parse_command_script("SAVE_POSE 0; Y+ 0.6; STOP 0.6; SAVE_POSE 0; LOOP 0.1; NONE 1.0"), cell=cell, controller=ctrl)
+    run_script(
+        parse_command_script("SAVE_POSE 0; Y+ 0.6; STOP 0.6; SAVE_POSE 0; LOOP 0.1; NONE 1.0"),
+        cell=cell,
+        controller=ctrl,
+    )
     assert ctrl.motion.name == "LOOP"
     run_script(parse_command_script("Z+ 0.1"), cell=cell, controller=ctrl)
     assert ctrl.motion.name == "JOG" and ctrl.jog_command is Command.Z_PLUS
@@ -235,7 +247,10 @@ def test_the_same_script_gives_the_same_trajectory_bit_for_bit():
         ({"linear_speed_mps": 0.0}, "linear_speed_mps"),
         ({"mode": "sticky"}, "expected 'hold' or 'latched'"),
         ({"fence_lower_m": (0.9, 0, 0)}, "fence_lower_m < fence_upper_m"),
-        ({"singularity_decelerate_cond": 90.0}, "singularity_decelerate_cond < singularity_halt_cond"),
+        (
+            {"singularity_decelerate_cond": 90.0},
+            "singularity_decelerate_cond < singularity_halt_cond",
+        ),
         ({"hold_timeout_s": 0.0}, "hold_timeout_s"),
         ({"angular_accel_rps2": math.nan}, "angular_accel_rps2"),
     ],
@@ -263,7 +278,9 @@ _MOTION = [c for c in Command if c.is_jog] + [Command.STOP, Command.NONE]
 @settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
     steps=st.lists(
-        st.tuples(st.sampled_from(_MOTION), st.floats(min_value=0.05, max_value=1.2)), min_size=2, max_size=6
+        st.tuples(st.sampled_from(_MOTION), st.floats(min_value=0.05, max_value=1.2)),
+        min_size=2,
+        max_size=6,
     ),
     mode=st.sampled_from(["hold", "latched"]),
     speed=st.sampled_from([0.10, MAX_JOG_SPEED_MPS]),
@@ -293,12 +310,16 @@ def test_an_infeasible_ik_problem_holds_the_arm_where_it_is(monkeypatch):
     assert ctrl.status in (JogStatus.JOINT_BOUND, JogStatus.COLLISION)
     assert not ctrl.moving  # the twist is zeroed: the next feasible tick starts from rest
     p, _ = ctrl.commanded_tcp_pose()
-    np.testing.assert_allclose(ctrl.target_pose()[0], p, atol=1e-12)  # target pulled back: no wind-up
+    np.testing.assert_allclose(
+        ctrl.target_pose()[0], p, atol=1e-12
+    )  # target pulled back: no wind-up
 
 
 def test_a_start_outside_the_fence_does_not_jump_onto_it():
     cell = Cell()  # home TCP x = 0.602, outside a fence that ends at x = 0.55
-    ctrl = JogController(cell, JogConfig(fence_lower_m=(0.30, -0.45, 0.27), fence_upper_m=(0.55, 0.45, 0.80)))
+    ctrl = JogController(
+        cell, JogConfig(fence_lower_m=(0.30, -0.45, 0.27), fence_upper_m=(0.55, 0.45, 0.80))
+    )
     q0 = ctrl.q.copy()
     for k in range(50):
         ctrl.command(Command.Y_PLUS, k * 0.01)

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from teleop.sim.cell import Cell
 from teleop.commands.script import parse_command_script
 from teleop.control.script_runner import run_script
+from teleop.sim.cell import Cell
 
 # box_medium sits under the tool at home (its top 0.201 m below the cup); the tray is 0.30 m to the
 # left (+y) and 0.122 m nearer the robot (-x). At 0.10 m/s with 0.2 m/s² ramps, a jog held T >= 0.5 s

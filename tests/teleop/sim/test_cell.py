@@ -8,9 +8,9 @@ import mujoco
 import numpy as np
 import pytest
 
+from teleop.errors import ModelError
 from teleop.sim.arm_model import ARM_JOINTS, MODELS_DIR, ArmModel, load_model
 from teleop.sim.cell import BOX_NAMES, Cell
-from teleop.errors import ModelError
 
 # IRB 140 product specification (issue 5)
 LIMITS_DEG = [(-180, 180), (-90, 110), (-230, 50), (-200, 200), (-115, 115), (-400, 400)]

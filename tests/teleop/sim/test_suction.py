@@ -8,17 +8,21 @@ import mujoco
 import numpy as np
 import pytest
 
-from teleop.sim.cell import Cell
 from teleop.errors import TeleopError
+from teleop.sim.cell import Cell
 from teleop.sim.suction import SuctionConfig, relative_pose
 
 
-def _put_box_under_cup(cell: Cell, name: str, gap_m: float, tilt_deg: float = 0.0, dx_m: float = 0.0) -> None:
+def _put_box_under_cup(
+    cell: Cell, name: str, gap_m: float, tilt_deg: float = 0.0, dx_m: float = 0.0
+) -> None:
     """Place box ``name`` (free joint) so its top face is ``gap_m`` below the cup face."""
     pos, _ = cell.tcp_pose()
     half = cell.model.geom(f"{name}_geom").size
     adr = cell.model.jnt_qposadr[cell.model.joint(f"{name}_free").id]
-    quat = np.array([math.cos(math.radians(tilt_deg) / 2), math.sin(math.radians(tilt_deg) / 2), 0.0, 0.0])
+    quat = np.array(
+        [math.cos(math.radians(tilt_deg) / 2), math.sin(math.radians(tilt_deg) / 2), 0.0, 0.0]
+    )
     cell.data.qpos[adr : adr + 3] = [pos[0] + dx_m, pos[1], pos[2] - gap_m - half[2]]
     cell.data.qpos[adr + 3 : adr + 7] = quat
     cell.data.qvel[cell.model.jnt_dofadr[cell.model.joint(f"{name}_free").id] :][:6] = 0.0
@@ -72,7 +76,9 @@ def test_the_cup_must_be_over_the_face(cell):
 def test_the_weld_keeps_the_pose_of_the_moment_of_gripping(cell):
     _put_box_under_cup(cell, "box_medium", gap_m=0.002)
     before = cell.box_poses()["box_medium"][0]
-    rel_before = relative_pose(cell.data, cell.model.body("tool").id, cell.model.body("box_medium").id)
+    rel_before = relative_pose(
+        cell.data, cell.model.body("tool").id, cell.model.body("box_medium").id
+    )
     assert cell.suction_on()
     cell.step(50)
     after = cell.box_poses()["box_medium"][0]
@@ -86,8 +92,8 @@ def test_a_gripped_box_follows_the_tool_and_falls_when_released():
     cell = Cell()
     cell.step(250)  # boxes settle on the table under gravity
     # lower the tool onto box_medium, which sits under the tool at home, by moving the target joints
-    from teleop.control.jogging import JogController
     from teleop.commands.command import Command
+    from teleop.control.jogging import JogController
 
     ctrl = JogController(cell)
     t = 0.0
@@ -113,7 +119,9 @@ def test_a_gripped_box_follows_the_tool_and_falls_when_released():
     assert cell.suction_off() == "box_medium"
     assert cell.attached() is None
     cell.step(500)
-    assert cell.box_poses()["box_medium"][0][2] == pytest.approx(0.28, abs=2e-3)  # back on the table
+    assert cell.box_poses()["box_medium"][0][2] == pytest.approx(
+        0.28, abs=2e-3
+    )  # back on the table
 
 
 def test_release_with_nothing_held_returns_none(cell):
