@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: test test-slow lint install clean
+.PHONY: test test-slow lint check-wheel install system-deps clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -17,10 +17,21 @@ $(STAMP): pyproject.toml | $(PY)
 
 install: $(STAMP)
 
-test: $(STAMP)
+# Debian packages the tests and pictures need: OSMesa, MuJoCo's CPU renderer on a machine without a
+# display. Installed when missing and we may (root); otherwise say what to install.
+system-deps:
+	@if ! ldconfig -p 2>/dev/null | grep -q libOSMesa; then \
+		if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
+			apt-get update -qq && apt-get install -y -qq --no-install-recommends libosmesa6; \
+		else \
+			echo "offscreen rendering needs OSMesa: sudo apt-get install libosmesa6" >&2; \
+		fi; \
+	fi
+
+test: system-deps $(STAMP)
 	$(PY) -m pytest -q
 
-test-slow: $(STAMP)
+test-slow: system-deps $(STAMP)
 	$(PY) -m pytest -q -m slow
 
 # Static checks: lint, formatting and types (all three clean is part of CI).
@@ -29,5 +40,16 @@ lint: $(STAMP)
 	$(VENV)/bin/ruff format --check .
 	$(VENV)/bin/mypy
 
+# The installed package stands alone: build a wheel, install it into a fresh venv, and run commands
+# that need the shipped MJCF models and data from a folder that is not the repository.
+check-wheel: $(STAMP)
+	rm -rf build/wheel-check && mkdir -p build/wheel-check
+	$(PY) -m pip wheel --quiet --no-deps --wheel-dir build/wheel-check .
+	$(PYTHON) -m venv build/wheel-check/venv
+	build/wheel-check/venv/bin/pip install --quiet build/wheel-check/*.whl
+	cd build/wheel-check && ./venv/bin/glove-teleop --version
+	cd build/wheel-check && ./venv/bin/glove-teleop jog --commands "X+ 1; STOP 0.5"
+	cd build/wheel-check && ./venv/bin/glove-teleop simulate --stats > stats.txt && tail -n 1 stats.txt
+
 clean:
-	rm -rf $(VENV) .pytest_cache .hypothesis
+	rm -rf $(VENV) .pytest_cache .hypothesis build

@@ -1,26 +1,92 @@
-"""Package-level contracts (DESIGN §2, §5): re-exports that exist, arrows that only point down."""
+"""Package-level contracts: re-exports that exist, and arrows that only point down.
 
+The layers (docs/architecture.md): glove -> spotting -> teleop. Within teleop, the command table
+knows nothing of the simulator, and the robot path (sim, control) knows nothing of Rerun: the
+recorder reaches the control loop only through the protocol it satisfies.
+"""
+
+import ast
 import importlib
+import pkgutil
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
+ROOT = Path(__file__).resolve().parents[1]
+PACKAGES = ("glove", "spotting", "teleop")
 
-@pytest.mark.parametrize("package", ["glove", "spotting", "teleop"])
+HEAVY = ("mujoco", "mink", "rerun")
+FORBIDDEN = {
+    # (package or subpackage): top-level names its modules must never import
+    "glove": ("spotting", "teleop", *HEAVY),
+    "spotting": ("teleop", *HEAVY),
+    "teleop.commands": HEAVY,
+    "teleop.sim": ("rerun", "teleop.control", "teleop.recording", "teleop.session"),
+    "teleop.control": ("rerun", "teleop.recording", "teleop.session", "teleop.cli"),
+    "teleop.recording": ("mink", "teleop.control", "teleop.session", "teleop.cli"),
+}
+
+
+def _all_packages() -> list[str]:
+    names = []
+    for top in PACKAGES:
+        mod = importlib.import_module(top)
+        names.append(top)
+        for info in pkgutil.walk_packages(mod.__path__, prefix=f"{top}."):
+            if info.ispkg:
+                names.append(info.name)
+    return names
+
+
+def _imports(path: Path) -> set[str]:
+    tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+    found: set[str] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            found.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            found.add(node.module)
+            found.update(f"{node.module}.{a.name}" for a in node.names)
+    return found
+
+
+def _violates(name: str, forbidden: tuple[str, ...]) -> bool:
+    return any(name == f or name.startswith(f + ".") for f in forbidden)
+
+
+@pytest.mark.parametrize("package", _all_packages())
 def test_every_name_in_all_is_really_exported(package):
     mod = importlib.import_module(package)
-    missing = [name for name in mod.__all__ if not hasattr(mod, name)]
+    names = getattr(mod, "__all__", [])
+    missing = [name for name in names if not hasattr(mod, name)]
     assert missing == []
-    assert len(set(mod.__all__)) == len(mod.__all__)
+    assert len(set(names)) == len(names)
+
+
+@pytest.mark.parametrize("package", sorted(FORBIDDEN))
+def test_no_module_imports_a_layer_above_it(package):
+    folder = ROOT / package.replace(".", "/")
+    files = sorted(folder.rglob("*.py"))
+    assert files, f"no modules found for {package} in {folder}"
+    bad = [
+        f"{p.relative_to(ROOT)} imports {name}"
+        for p in files
+        for name in sorted(_imports(p))
+        if _violates(name, FORBIDDEN[package])
+    ]
+    assert bad == []
 
 
 @pytest.mark.parametrize(
     "package, forbidden",
     [
-        ("glove", ("spotting", "teleop", "mujoco", "mink", "rerun")),
-        ("spotting", ("teleop", "mujoco", "mink", "rerun")),
-        ("teleop", ("mujoco", "mink", "rerun")),  # teleop may use them, but only on first use
+        ("glove", ("spotting", "teleop", *HEAVY)),
+        ("spotting", ("teleop", *HEAVY)),
+        ("teleop", HEAVY),  # teleop may use them, but only on first use
+        ("teleop.commands", HEAVY),
+        ("teleop.cli.main", HEAVY),
     ],
 )
 def test_importing_a_package_does_not_pull_in_the_stages_above_it(package, forbidden):
@@ -31,8 +97,21 @@ def test_importing_a_package_does_not_pull_in_the_stages_above_it(package, forbi
 
 def test_a_lazy_teleop_name_resolves_to_the_class_of_its_module():
     import teleop
-    from teleop.control.jogging import JogController
+    from teleop.control import JogController
 
     assert teleop.JogController is JogController
     with pytest.raises(AttributeError, match="no attribute 'Nope'"):
         _ = teleop.Nope
+
+
+def test_nothing_reads_the_folder_beside_the_repository():
+    """A user's clone has nothing beside it: no code or test reaches for the design folder."""
+    word = "sha" + "red"  # spelled in two halves so that this file does not match itself
+    needles = ("../" + word, f'"{word}"')
+    offenders = [
+        str(p.relative_to(ROOT))
+        for top in (*PACKAGES, "tests", "scripts")
+        for p in (ROOT / top).rglob("*.py")
+        if any(n in p.read_text(encoding="utf-8") for n in needles)
+    ]
+    assert offenders == []

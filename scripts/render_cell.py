@@ -1,0 +1,54 @@
+"""Render the cell offscreen mid-pick (box_medium held over the tray) for the README.
+
+    .venv/bin/python scripts/render_cell.py [--out docs/images/cell.png] [--at 6.5]
+
+Runs the scripted pick and place of ``docs/robot-cell.md`` up to ``--at`` seconds of simulated time
+and renders the model's ``overview`` camera. Headless, it needs OSMesa
+(``apt-get install libosmesa6``); ``MUJOCO_GL=osmesa`` is set when no display is.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+
+PICK_AND_PLACE = (
+    "Z- 2.01; STOP 0.6; VACUUM_ON 0; Z+ 1.5; Y+ 3.0; X- 1.22; Z- 1.38; STOP 0.6; VACUUM_OFF 0; "
+    "Z+ 0.5; STOP 0.8"
+)
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--out", type=Path, default=Path("docs/images/cell.png"))
+    p.add_argument("--at", type=float, default=6.5, help="simulated seconds into the script")
+    p.add_argument("--width", type=int, default=640)
+    p.add_argument("--height", type=int, default=480)
+    args = p.parse_args(argv)
+    if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
+        os.environ["MUJOCO_GL"] = "osmesa"  # before mujoco is first imported
+
+    from teleop.commands.script import parse_command_script
+    from teleop.control.script_runner import run_script
+    from teleop.sim.cell import Cell
+    from teleop.sim.render import CellRenderer, write_png
+
+    entries, left = [], args.at
+    for e in parse_command_script(PICK_AND_PLACE):
+        if left <= 0:
+            break
+        entries.append(type(e)(e.command, min(e.duration_s, left)) if e.duration_s else e)
+        left -= e.duration_s
+    cell = Cell()
+    run_script(entries, cell=cell)
+    with CellRenderer(cell.model, width=args.width, height=args.height) as r:
+        frame = r.render(cell.data)
+    write_png(args.out, frame)
+    print(f"{args.out}: {args.width}x{args.height} px at t={args.at} s, attached {cell.attached()}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

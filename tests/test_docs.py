@@ -1,0 +1,33 @@
+"""The documentation stays true to the tree: every file path it names exists, every link resolves."""
+
+import re
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+TOPS = ("glove", "spotting", "teleop", "models", "tests", "scripts", "docs", ".ci")
+PATH = re.compile(r"`((?:%s)/[\w./-]*\.(?:py|xml|json|md|npz|csv|txt))`" % "|".join(TOPS))
+LINK = re.compile(r"\]\(((?!https?:|#)[^)#\s]+)(?:#[^)]*)?\)")
+
+
+@pytest.mark.parametrize("doc", DOCS, ids=lambda p: p.name)
+def test_every_path_named_in_the_docs_exists(doc):
+    text = doc.read_text(encoding="utf-8")
+    missing = sorted({m for m in PATH.findall(text) if not (ROOT / m).exists()})
+    assert missing == [], f"{doc.relative_to(ROOT)} names files that do not exist"
+
+
+@pytest.mark.parametrize("doc", DOCS, ids=lambda p: p.name)
+def test_every_relative_link_resolves(doc):
+    text = doc.read_text(encoding="utf-8")
+    broken = sorted({m for m in LINK.findall(text) if not (doc.parent / m).exists()})
+    assert broken == [], f"{doc.relative_to(ROOT)} links to files that do not exist"
+
+
+def test_ci_runs_the_test_command_the_readme_gives():
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8")
+    assert "make test" in readme
+    assert re.search(r"^make test$", ci, flags=re.M)
