@@ -22,6 +22,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import urllib.parse
 import urllib.request
 import zlib
 from pathlib import Path
@@ -245,7 +246,7 @@ def _check(args: argparse.Namespace, web: int, grpc: int, cdp: int) -> int:
                 return 1
             time.sleep(0.5)
     tools = DevTools(pages[0]["webSocketDebuggerUrl"])
-    proxy = urllib.request.quote(f"rerun+http://{HOST}:{grpc}/proxy", safe="")
+    proxy = urllib.parse.quote(f"rerun+http://{HOST}:{grpc}/proxy", safe="")
     url = f"http://{HOST}:{web}/?url={proxy}"
     tools.call("Page.enable")
     tools.call("Page.navigate", url=url)
