@@ -242,7 +242,7 @@ def bench_recorder(reps: int) -> BenchResult:
     from pathlib import Path
 
     from teleop.commands.command import Command
-    from teleop.recording.recorder import Recorder
+    from teleop.recording import Recorder
     from teleop.sim.cell import Cell
 
     cell = Cell()

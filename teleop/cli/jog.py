@@ -93,7 +93,7 @@ def run(args: argparse.Namespace) -> int:
 
     from teleop.control.jogging import JogConfig
     from teleop.control.script_runner import run_script
-    from teleop.recording.recorder import Recorder
+    from teleop.recording import Recorder
 
     config = JogConfig(
         mode=args.mode, linear_speed_mps=args.speed, angular_speed_rps=args.angular_speed

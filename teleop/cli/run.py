@@ -182,7 +182,7 @@ def run(args: argparse.Namespace) -> int:
     source = _open_source(args)
     try:
         from teleop.control.jogging import JogConfig, JogController
-        from teleop.recording.recorder import Recorder
+        from teleop.recording import Recorder
         from teleop.session import Session
         from teleop.sim.cell import Cell
 

@@ -65,7 +65,7 @@ def test_jog_latched_mode_and_speed(tmp_path):
 
 
 def test_jog_writes_a_rerun_recording(tmp_path):
-    from teleop.recording.recorder import read_rrd
+    from teleop.recording import read_rrd
 
     rrd = tmp_path / "jog.rrd"
     assert main(["jog", "--commands", "Z+ 0.3; STOP 0.3", "--rrd", str(rrd), "--quiet"]) == 0

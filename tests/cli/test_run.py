@@ -15,7 +15,7 @@ from spotting.training.pipeline import train_spotter
 from teleop.cli.common import UsageError
 from teleop.cli.main import main
 from teleop.cli.run import DEFAULT_GESTURES, parse_gestures
-from teleop.recording.recorder import read_rrd
+from teleop.recording import read_rrd
 
 
 @pytest.fixture(scope="module")

@@ -2,10 +2,8 @@
 
 from __future__ import annotations
 
-import enum
 import gc
 import time
-from types import SimpleNamespace
 
 import mujoco
 import numpy as np
@@ -15,8 +13,9 @@ from rerun.chunk import RrdReader
 from glove.layout import CHANNEL_NAMES
 from spotting.spot import Spot
 from teleop.commands.command import Command
+from teleop.control import JogStatus
 from teleop.frames import wxyz_to_xyzw
-from teleop.recording.recorder import Recorder, RecorderError, read_rrd
+from teleop.recording import Recorder, RecorderError, read_rrd
 
 CELL_XML = """
 <mujoco model="recorder-test">
@@ -56,11 +55,6 @@ def _rgba32(rgba):
     return (r << 24) | (g << 16) | (b << 8) | a
 
 
-class Status(enum.Enum):
-    OK = 0
-    FENCE = 1
-
-
 def test_every_log_method_reads_back(tmp_path, cell):
     model, data = cell
     path = tmp_path / "session.rrd"
@@ -81,7 +75,7 @@ def test_every_log_method_reads_back(tmp_path, cell):
             tcp_quat.append(data.xquat[2].copy())
             rec.log_glove(t, 100 + k, np.linspace(0, 21, 22) + k, k % 3 == 0)
             net2 = None if k % 2 else np.array([0.1, 0.2 * k / n])
-            spot = SimpleNamespace(
+            spot = Spot(
                 t=t,
                 gesture="G2" if k >= 5 else None,
                 fresh=k == 5,
@@ -91,7 +85,7 @@ def test_every_log_method_reads_back(tmp_path, cell):
             )
             rec.log_spot(t, spot, net1_names=["G1", "G2", "G3"], net2_names=["N1", "N2"])
             rec.log_command(t, Command.X_PLUS if k < 10 else Command.STOP)
-            rec.log_status(t, Status.OK if k < 20 else Status.FENCE)
+            rec.log_status(t, JogStatus.OK if k < 20 else JogStatus.FENCE)
             rec.log_scalars(t, "plots/custom", [k, -k], names=["up", "down"])
         assert not path.exists()  # written under a temporary name until close
     assert path.is_file()
@@ -258,7 +252,7 @@ def test_no_path_records_nothing(tmp_path, cell):
     rec.log_tcp(0.0, [0, 0, 0], [1, 0, 0, 0])
     rec.log_glove(0.0, 0, np.zeros(22), False)
     rec.log_command(0.0, Command.STOP)
-    rec.log_status(0.0, "OK")
+    rec.log_status(0.0, JogStatus.OK)
     rec.log_scalars(0.0, "x", [1.0])
     rec.close()
     assert list(tmp_path.iterdir()) == []
@@ -294,6 +288,8 @@ def test_bad_arguments_are_named(tmp_path):
             rec.log_scalars(float("nan"), "plots/v", [1.0, 2.0])
         with pytest.raises(RecorderError, match=r"log_command: expected a Command, got 'X\+'"):
             rec.log_command(0.0, "X+")
+        with pytest.raises(RecorderError, match=r"log_status: expected a JogStatus, got 'OK'"):
+            rec.log_status(0.0, "OK")
     finally:
         rec.close()
 
