@@ -7,14 +7,32 @@ timed tests flaky. ``quick`` runs fewer repetitions and skips the longest case (
 
 from __future__ import annotations
 
+import enum
 import statistics
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import asdict, dataclass
+from typing import Any
 
 import numpy as np
 
+from teleop.errors import TeleopError
+
 SEED = 20261213
+
+
+class Better(enum.Enum):
+    """Which side of its target a figure passes on."""
+
+    LOWER = "lower"
+    """A time or a ratio: passes at or below the target."""
+    HIGHER = "higher"
+    """A rate or a speed-up: passes at or above the target."""
+
+    @property
+    def symbol(self) -> str:
+        """``<=`` or ``>=``, for a table."""
+        return "<=" if self is Better.LOWER else ">="
 
 
 @dataclass(frozen=True)
@@ -27,7 +45,7 @@ class BenchResult:
         median: the median over the repetitions.
         values: every repetition.
         target: the bound the figure is held to (``None``: reported only).
-        better: ``"lower"`` or ``"higher"``: which side of ``target`` passes.
+        better: which side of ``target`` passes.
         note: how it was measured.
     """
 
@@ -36,25 +54,42 @@ class BenchResult:
     median: float
     values: tuple[float, ...]
     target: float | None
-    better: str
+    better: Better
     note: str
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.better, Better):
+            raise TeleopError(
+                f"BenchResult {self.name!r}: better must be a Better, got {self.better!r}"
+            )
 
     @property
     def passed(self) -> bool | None:
         if self.target is None:
             return None
-        return self.median <= self.target if self.better == "lower" else self.median >= self.target
+        if self.better is Better.LOWER:
+            return self.median <= self.target
+        return self.median >= self.target
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
+        """The figure as JSON-ready values (``better`` by its value, ``"lower"``/``"higher"``)."""
         d = asdict(self)
         d["values"] = list(self.values)
+        d["better"] = self.better.value
         d["passed"] = self.passed
         return d
 
 
-def _result(name, unit, values, target, better, note) -> BenchResult:
-    values = tuple(float(v) for v in values)
-    return BenchResult(name, unit, float(statistics.median(values)), values, target, better, note)
+def _result(
+    name: str,
+    unit: str,
+    values: Iterable[float],
+    target: float | None,
+    better: Better,
+    note: str,
+) -> BenchResult:
+    vals = tuple(float(v) for v in values)
+    return BenchResult(name, unit, float(statistics.median(vals)), vals, target, better, note)
 
 
 def _timed(fn: Callable[[], object], reps: int) -> list[float]:
@@ -87,7 +122,7 @@ def bench_parser(reps: int) -> BenchResult:
         "records/s",
         [n / s for s in secs],
         100_000.0,
-        "higher",
+        Better.HIGHER,
         f"{n} records in 64-byte chunks; the glove sends 66.7 records/s",
     )
 
@@ -104,7 +139,7 @@ def bench_simulate(reps: int) -> BenchResult:
         "s",
         secs,
         5.0,
-        "lower",
+        Better.LOWER,
         "glove.sim.simulated.simulate_session(paper_test_sequence(100)) (issue 3: under 5 s)",
     )
 
@@ -141,7 +176,7 @@ def bench_spotter_push(reps: int, spotter_and_test=None) -> BenchResult:
         "us",
         per_rep,
         100.0,
-        "lower",
+        Better.LOWER,
         f"mean per sample over {len(samples)} samples of a simulated stream, median of runs; "
         "the glove's budget is 15 000 us",
     )
@@ -170,14 +205,14 @@ def bench_trainers(reps: int) -> list[BenchResult]:
         fast_loss.append(rep.final_loss)
     note = f"44-44-{k} net, {n} patterns; backprop α=β=0.1 {epochs_bp} epochs, iRprop+ 300 epochs"
     return [
-        _result("train: backprop with momentum (the paper's)", "s", bp_s, None, "lower", note),
-        _result("train: iRprop+ (ours)", "s", fast_s, None, "lower", note),
+        _result("train: backprop with momentum (the paper's)", "s", bp_s, None, Better.LOWER, note),
+        _result("train: iRprop+ (ours)", "s", fast_s, None, Better.LOWER, note),
         _result(
             "train: final loss ratio iRprop+ / backprop",
             "ratio",
             [f / b for f, b in zip(fast_loss, bp_loss, strict=True)],
             1.0,
-            "lower",
+            Better.LOWER,
             "the fast trainer must reach the same or a lower loss",
         ),
         _result(
@@ -185,7 +220,7 @@ def bench_trainers(reps: int) -> list[BenchResult]:
             "x",
             [b / f for f, b in zip(fast_s, bp_s, strict=True)],
             5.0,
-            "higher",
+            Better.HIGHER,
             note,
         ),
     ]
@@ -214,7 +249,7 @@ def bench_control_tick(reps: int) -> list[BenchResult]:
         "ms",
         medians,
         10.0,
-        "lower",
+        Better.LOWER,
         f"median over {ticks} ticks of X+/Z- jogging; 10 ms is the 100 Hz budget",
     )
 
@@ -231,7 +266,7 @@ def bench_control_tick(reps: int) -> list[BenchResult]:
         "x",
         [sim_s / s for s in secs],
         1.0,
-        "higher",
+        Better.HIGHER,
         "teleop.control.script_runner.run_script; simulated seconds per wall second",
     )
     return [tick, rt]
@@ -266,7 +301,7 @@ def bench_recorder(reps: int) -> BenchResult:
         "s",
         secs,
         1.0,
-        "lower",
+        Better.LOWER,
         "teleop.recording.recorder.Recorder buffered with send_columns",
     )
 
@@ -282,7 +317,7 @@ def bench_reproduce() -> BenchResult:
         "s",
         [s],
         120.0,
-        "lower",
+        Better.LOWER,
         "spotting.experiments.runner.run_experiments with the defaults of `glove-teleop reproduce`, 2 jobs",
     )
 

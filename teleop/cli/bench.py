@@ -31,7 +31,7 @@ def run(args) -> int:
     prog.done()
     width = max(len(r.name) for r in results)
     for r in results:
-        target = "" if r.target is None else f"{'<=' if r.better == 'lower' else '>='} {r.target:g}"
+        target = "" if r.target is None else f"{r.better.symbol} {r.target:g}"
         verdict = {True: "ok", False: "MISSED", None: ""}[r.passed]
         print(f"{r.name:<{width}}  {r.median:12.4g} {r.unit:<9} {target:<12} {verdict}")
     if args.json:

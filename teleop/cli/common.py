@@ -1,19 +1,26 @@
-"""Shared pieces of the subcommands: errors, progress on stderr, atomic JSON output."""
+"""Shared pieces of the subcommands: errors, progress on stderr, JSON output (a file or stdout)."""
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import os
 import sys
 import time
+from collections.abc import Iterator
+from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import TYPE_CHECKING, TextIO
 
 from glove.atomic import atomic_write
 from glove.errors import GloveError
 from spotting.errors import SpottingError
 from teleop.errors import TeleopError
+
+if TYPE_CHECKING:  # pragma: no cover
+    from teleop.control import JogMode
 
 
 class UsageError(Exception):
@@ -28,14 +35,94 @@ INPUT_ERRORS: tuple[type[BaseException], ...] = (UsageError, GloveError, Spottin
 """Errors reported as one line on stderr with exit status 2."""
 
 
-def add_common(parser, *, json_out: bool = False, quiet: bool = True) -> None:
+STDOUT = "-"
+"""``--json -``: the JSON goes to standard output."""
+
+
+@dataclass(frozen=True)
+class JsonTarget:
+    """Where ``--json`` writes: a file (atomically: temp file + rename) or standard output.
+
+    Attributes:
+        path: the file, or ``None`` for standard output.
+        stream: the standard output the JSON goes to (bound by :func:`json_stdout`; ``None``:
+            ``sys.stdout`` at the time of writing).
+    """
+
+    path: Path | None
+    stream: TextIO | None = None
+
+    @classmethod
+    def parse(cls, text: str) -> JsonTarget:
+        """The argparse type of ``--json``: ``-`` is standard output, anything else a file."""
+        return cls(None if text == STDOUT else Path(text))
+
+    @property
+    def to_stdout(self) -> bool:
+        return self.path is None
+
+    def __str__(self) -> str:
+        return STDOUT if self.path is None else str(self.path)
+
+    def check(self) -> None:
+        """Fail before any work when the file's folder does not exist.
+
+        Raises:
+            UsageError: naming the option and the folder.
+        """
+        if self.path is not None and not self.path.parent.is_dir():
+            raise UsageError(f"--json {self.path}: folder {self.path.parent} does not exist")
+
+    def write(self, data: object) -> None:
+        """Write ``data`` as JSON (NaN and infinities as ``null``)."""
+        text = json.dumps(_finite(data), indent=2, default=_default) + "\n"
+        if self.path is None:
+            out = self.stream if self.stream is not None else sys.stdout
+            out.write(text)
+            out.flush()
+            return
+        self.check()
+        with atomic_write(self.path, "w", encoding="utf-8") as f:
+            f.write(text)
+
+
+def add_common(
+    parser: argparse.ArgumentParser, *, json_out: bool = False, quiet: bool = True
+) -> None:
     """Add the options every writing/long subcommand shares."""
     if json_out:
         parser.add_argument(
-            "--json", metavar="PATH", type=Path, help="write a machine-readable summary here"
+            "--json",
+            metavar="PATH",
+            type=JsonTarget.parse,
+            help=f"write a machine-readable summary to PATH ('{STDOUT}': standard output, "
+            "and the report to standard error)",
         )
     if quiet:
         parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
+
+
+@contextlib.contextmanager
+def json_stdout(args: argparse.Namespace) -> Iterator[None]:
+    """Run a subcommand with its ``--json`` target checked and, for ``-``, stdout kept for JSON.
+
+    With ``--json -`` the JSON alone goes to standard output: everything else the subcommand
+    prints goes to standard error while it runs, so standard output stays valid JSON.
+
+    Raises:
+        UsageError: the ``--json`` file's folder does not exist (before the subcommand runs).
+    """
+    target = getattr(args, "json", None)
+    if not isinstance(target, JsonTarget):
+        yield
+        return
+    target.check()
+    if not target.to_stdout:
+        yield
+        return
+    args.json = replace(target, stream=sys.stdout)
+    with contextlib.redirect_stdout(sys.stderr):
+        yield
 
 
 def _finite(obj):
@@ -49,13 +136,11 @@ def _finite(obj):
     return obj
 
 
-def write_json(path: str | os.PathLike, data: object) -> None:
-    """Write ``data`` as JSON to ``path`` atomically (temp file + rename)."""
-    path = Path(path)
-    if path.parent and not path.parent.exists():
-        raise UsageError(f"--json {path}: folder {path.parent} does not exist")
-    with atomic_write(path, "w", encoding="utf-8") as f:
-        f.write(json.dumps(_finite(data), indent=2, default=_default) + "\n")
+def write_json(target: JsonTarget | str | os.PathLike[str], data: object) -> None:
+    """Write ``data`` as JSON to a ``--json`` target, or to a file path (atomically)."""
+    if not isinstance(target, JsonTarget):
+        target = JsonTarget(Path(target))
+    target.write(data)
 
 
 def _default(obj):
@@ -140,3 +225,14 @@ def positive_seconds(text: str) -> float:
     if not math.isfinite(v) or v <= 0:
         raise argparse.ArgumentTypeError(f"expected a positive number of seconds, got {text!r}")
     return v
+
+
+def jog_mode(text: str) -> JogMode:
+    """A :class:`~teleop.control.JogMode` by its value (``hold``, ``latched``), any case."""
+    from teleop.control import JogMode
+
+    try:
+        return JogMode(text.lower())
+    except ValueError:
+        valid = ", ".join(m.value for m in JogMode)
+        raise argparse.ArgumentTypeError(f"expected one of {valid}, got {text!r}") from None

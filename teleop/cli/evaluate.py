@@ -24,7 +24,14 @@ DESCRIPTION = (
 )
 
 
+SHIPPED_UC2017 = "shipped"
+"""``--uc2017`` without a file: the library's default copy of the data set."""
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    from spotting.experiments.uc2017_louo import LouoSettings
+
+    louo = LouoSettings()
     parser.add_argument(
         "--model", type=Path, metavar="MODEL", help="a model file written by 'train'"
     )
@@ -32,37 +39,49 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--data", nargs="+", type=Path, metavar="FILE", help="labelled recordings (.npz or .csv)"
     )
     parser.add_argument(
-        "--uc2017", type=Path, metavar="CSV", help="the UC2017 SG24 CSV (sg24_users1-6.csv)"
+        "--uc2017",
+        nargs="?",
+        const=SHIPPED_UC2017,
+        type=Path,
+        metavar="CSV",
+        help="the UC2017 SG24 CSV (without CSV: the users 1-6 shipped with the package)",
     )
     parser.add_argument(
         "--protocol", choices=("louo",), default="louo", help="UC2017 protocol (leave-one-user-out)"
     )
     parser.add_argument(
-        "--configs", default="paper,ours", metavar="LIST", help="UC2017: paper and/or ours"
+        "--configs",
+        default=",".join(louo.configs),
+        metavar="LIST",
+        help="UC2017: paper and/or ours (default: %(default)s)",
     )
     parser.add_argument(
         "--paper-epochs",
         type=positive_int,
-        default=10_000,
+        default=louo.paper_epochs,
         metavar="N",
-        help="UC2017: backprop epochs of the paper's nets",
+        help="UC2017: backprop epochs of the paper's nets (default: %(default)s)",
     )
     parser.add_argument(
         "--ours-epochs",
         type=positive_int,
-        default=300,
+        default=louo.ours_epochs,
         metavar="N",
-        help="UC2017: iRprop+ epochs of our nets",
+        help="UC2017: iRprop+ epochs of our nets (default: %(default)s)",
     )
     parser.add_argument(
         "--ensemble",
         type=positive_int,
-        default=3,
+        default=louo.ensemble,
         metavar="N",
-        help="UC2017: nets per ensemble in ours",
+        help="UC2017: nets per ensemble in ours (default: %(default)s)",
     )
     parser.add_argument(
-        "--seed", type=non_negative_int, default=0, metavar="N", help="UC2017: seed"
+        "--seed",
+        type=non_negative_int,
+        default=louo.seed,
+        metavar="N",
+        help="UC2017: seed (default: %(default)s)",
     )
     add_common(parser, json_out=True, quiet=True)
 
@@ -162,7 +181,7 @@ def _run_uc2017(args: argparse.Namespace) -> int:
         )
     except SpottingError as exc:
         raise UsageError(str(exc)) from None
-    data = load_uc2017(args.uc2017)
+    data = load_uc2017(None if args.uc2017 == SHIPPED_UC2017 else args.uc2017)
     n_users = len(data.users)
     per_config = 3 * n_users
     bar = Progress("evaluate uc2017 louo", per_config * len(configs), quiet=args.quiet)

@@ -170,8 +170,6 @@ def format_summary(s: dict) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    if args.json is not None and not args.json.parent.is_dir():
-        raise UsageError(f"--json {args.json}: folder {args.json.parent} does not exist")
     rec, partial = load_any(args.file)
     if args.recover is not None:
         if not partial:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 import time
 
@@ -23,53 +22,27 @@ MAX_SCRIPT_S = 600.0
 """Longest script accepted (simulated seconds)."""
 
 
-def _speed(text: str) -> float:
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a speed in m/s, got {text!r}") from None
-    if not math.isfinite(v) or v <= 0 or v > 0.25:
-        raise argparse.ArgumentTypeError(
-            f"expected 0 < speed <= 0.25 m/s (ISO 10218-1 reduced speed), got {text}"
-        )
-    return v
-
-
-def _angular(text: str) -> float:
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"expected an angular speed in rad/s, got {text!r}"
-        ) from None
-    if not math.isfinite(v) or v <= 0 or v > 2.0:
-        raise argparse.ArgumentTypeError(f"expected 0 < angular speed <= 2 rad/s, got {text}")
-    return v
-
-
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--commands", required=True, metavar="SCRIPT", help="e.g. 'X+ 1.0; STOP 0.5; VACUUM_ON 0'"
     )
     parser.add_argument(
         "--mode",
-        choices=("hold", "latched"),
-        default="hold",
-        help="hold-to-jog (default) or latched",
+        type=common.jog_mode,
+        metavar="MODE",
+        help="hold (hold-to-jog) or latched (default: JogConfig's)",
     )
     parser.add_argument(
         "--speed",
-        type=_speed,
-        default=0.10,
+        type=float,
         metavar="M_PER_S",
-        help="TCP jog speed (default 0.10, max 0.25)",
+        help="TCP jog speed (default and limit: JogConfig's; the limit is ISO 10218-1's)",
     )
     parser.add_argument(
         "--angular-speed",
-        type=_angular,
-        default=0.5,
+        type=float,
         metavar="RAD_PER_S",
-        help="tool rotation speed (default 0.5)",
+        help="tool rotation speed (default and limit: JogConfig's)",
     )
     parser.add_argument("--rrd", metavar="PATH", help="write a Rerun recording here")
     common.add_common(parser, json_out=True)
@@ -88,16 +61,16 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(
             f"--commands: the script lasts {total:g} s, more than the {MAX_SCRIPT_S:g} s accepted"
         )
-    if args.json is not None and not args.json.parent.is_dir():
-        raise UsageError(f"--json {args.json}: folder {args.json.parent} does not exist")
-
     from teleop.control.jogging import JogConfig
     from teleop.control.script_runner import run_script
     from teleop.recording import Recorder
 
-    config = JogConfig(
-        mode=args.mode, linear_speed_mps=args.speed, angular_speed_rps=args.angular_speed
+    given = (
+        ("mode", args.mode),
+        ("linear_speed_mps", args.speed),
+        ("angular_speed_rps", args.angular_speed),
     )
+    config = JogConfig(**{k: v for k, v in given if v is not None})
     progress = common.Progress("jog", quiet=args.quiet)
     wall = time.perf_counter()
     with Recorder(args.rrd) as rec:

@@ -42,29 +42,32 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="JSON",
         help="per-user calibration (default: the default)",
     )
+    from glove.layout import SAMPLE_PERIOD_S
+
     parser.add_argument(
-        "--user", type=int, default=0, metavar="ID", help="user id stored with every sample"
+        "--user",
+        type=int,
+        metavar="ID",
+        help="user id stored with every sample (default: the recording writer's)",
     )
     parser.add_argument(
         "--timeout",
         type=common.positive_seconds,
-        default=0.1,
         metavar="S",
-        help="give up when no record arrives S seconds after one was due (default 0.1)",
+        help="give up when no record arrives S seconds after one was due (default: the driver's)",
     )
     parser.add_argument(
         "--period",
         type=common.positive_seconds,
-        default=0.015,
+        default=SAMPLE_PERIOD_S,
         metavar="S",
-        help="sample period to command (default 0.015 = 15 ms)",
+        help="sample period to command (default: %(default)s, the glove's)",
     )
     parser.add_argument(
         "--chunk",
         type=common.positive_int,
-        default=1000,
         metavar="N",
-        help="flush to disk every N samples (default 1000)",
+        help="flush to disk every N samples (default: the recording writer's)",
     )
     parser.add_argument("--force", action="store_true", help="overwrite OUT if it exists")
     add_common(parser, json_out=True)
@@ -86,13 +89,15 @@ def run(args: argparse.Namespace) -> int:
             f"--out {out}: {partial_dir(out)} holds an interrupted recording; recover it with "
             f"`glove-teleop info {partial_dir(out)} --recover OUT.npz` or remove it"
         )
-    if args.json is not None and not args.json.parent.is_dir():
-        raise UsageError(f"--json {args.json}: folder {args.json.parent} does not exist")
     calibration = Calibration.load(args.calibration) if args.calibration else Calibration.default()
 
+    glove_options = {} if args.timeout is None else {"timeout_s": args.timeout}
     glove = CyberGloveII(
-        args.port, calibration, period_s=args.period, timeout_s=args.timeout, n_samples=args.samples
+        args.port, calibration, period_s=args.period, n_samples=args.samples, **glove_options
     )
+    writer_options = {
+        k: v for k, v in (("user", args.user), ("chunk_samples", args.chunk)) if v is not None
+    }
     stopped_by = "end"
     end_t = 0.0  # glove time covered: last sample's t + one period
     failure: GloveError | None = None
@@ -103,14 +108,13 @@ def run(args: argparse.Namespace) -> int:
             calibration=calibration,
             source=f"serial:{args.port}",
             period_s=glove.period_s,
-            user=args.user,
-            chunk_samples=args.chunk,
             overwrite=args.force,
             meta={
                 "device": "CyberGlove II",
-                "timeout_s": args.timeout,
+                "timeout_s": glove.timeout_s,
                 "commanded_period_s": args.period,
             },
+            **writer_options,
         )
     except BaseException:
         glove.close()

@@ -9,9 +9,6 @@ import time
 from teleop.cli import common
 from teleop.cli.common import UsageError
 
-DEFAULT_USERS = 1
-"""Simulated users of a default reproduction (one: all four tests then run in under 2 minutes)."""
-
 HELP = "the paper's Tests 1-4 on the simulated glove: Tables II and III beside the paper's values"
 DESCRIPTION = (
     "Runs the paper's Tests 1-4 (Neto et al., section III) on the simulated glove for two spotter "
@@ -23,66 +20,76 @@ DESCRIPTION = (
 
 
 def _tests(text: str) -> tuple[int, ...]:
+    from spotting.experiments.runner import TESTS
+
+    valid = ",".join(str(t) for t in TESTS)
     try:
         out = tuple(int(x) for x in text.split(",") if x.strip())
     except ValueError:
         raise argparse.ArgumentTypeError(
-            f"expected test numbers like 1,2,3,4, got {text!r}"
+            f"expected test numbers like {valid}, got {text!r}"
         ) from None
-    if not out or any(t not in (1, 2, 3, 4) for t in out):
-        raise argparse.ArgumentTypeError(f"tests must be among 1,2,3,4, got {text!r}")
+    if not out or any(t not in TESTS for t in out):
+        raise argparse.ArgumentTypeError(f"tests must be among {valid}, got {text!r}")
     return out
 
 
 def _configs(text: str) -> tuple[str, ...]:
+    from spotting.experiments.runner import CONFIG_NAMES
+
     out = tuple(x.strip() for x in text.split(",") if x.strip())
-    if not out or any(c not in ("paper", "ours") for c in out):
-        raise argparse.ArgumentTypeError(f"configurations must be among paper,ours, got {text!r}")
+    if not out or any(c not in CONFIG_NAMES for c in out):
+        raise argparse.ArgumentTypeError(
+            f"configurations must be among {','.join(CONFIG_NAMES)}, got {text!r}"
+        )
     return out
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    from spotting.experiments.runner import CONFIG_NAMES, TESTS, ExperimentSettings
+
+    settings = ExperimentSettings()
     parser.add_argument(
         "--tests",
         type=_tests,
-        default=(1, 2, 3, 4),
-        metavar="1,2,3,4",
-        help="which tests to run (default: all four)",
+        default=tuple(TESTS),
+        metavar=",".join(str(t) for t in TESTS),
+        help="which tests to run (default: all)",
     )
     parser.add_argument(
         "--reps",
         type=common.positive_int,
-        default=100,
+        default=settings.reps,
         metavar="N",
-        help="repetitions of the test sequence per user (default: 100, as the paper)",
+        help="repetitions of the test sequence per user (default: %(default)s)",
     )
     parser.add_argument(
         "--users",
         type=common.positive_int,
-        default=DEFAULT_USERS,
+        default=settings.users,
         metavar="N",
         help="simulated users, each trains and tests its own spotter (default: %(default)s)",
     )
     parser.add_argument(
         "--train-reps",
         type=common.positive_int,
-        default=20,
+        default=settings.train_reps,
         metavar="N",
-        help="training demonstrations per gesture (default: 20, as the paper)",
+        help="training demonstrations per gesture (default: %(default)s)",
     )
     parser.add_argument(
         "--seed",
         type=common.non_negative_int,
-        default=0,
+        default=settings.seed,
         metavar="N",
-        help="master seed (default: 0)",
+        help="master seed (default: %(default)s)",
     )
     parser.add_argument(
         "--configs",
         type=_configs,
-        default=("paper", "ours"),
-        metavar="paper,ours",
-        help="which spotter configurations to run (default: both)",
+        default=CONFIG_NAMES,
+        metavar=",".join(CONFIG_NAMES),
+        help="which spotter configurations to run (default: all)",
     )
     parser.add_argument(
         "--sim",
@@ -134,8 +141,6 @@ def _sim_overrides(items: list[str], flag: str = "--sim") -> dict[str, object]:
 def run(args: argparse.Namespace) -> int:
     from spotting.experiments import runner as experiments
 
-    if args.json is not None and not args.json.parent.exists():
-        raise UsageError(f"--json {args.json}: folder {args.json.parent} does not exist")
     overrides = _sim_overrides(args.sim)
     sim = experiments.calibrated_sim(**overrides)
     spotter_overrides = []

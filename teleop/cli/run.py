@@ -88,9 +88,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--mode",
-        choices=("hold", "latched"),
-        default="hold",
-        help="hold-to-jog (default) or latched",
+        type=common.jog_mode,
+        metavar="MODE",
+        help="hold (hold-to-jog) or latched (default: JogConfig's)",
     )
     parser.add_argument(
         "--command-map",
@@ -163,8 +163,6 @@ def _tick(progress: common.Progress, total: int | None) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    if args.json is not None and not args.json.parent.is_dir():
-        raise UsageError(f"--json {args.json}: folder {args.json.parent} does not exist")
     if args.rrd is not None and not args.rrd.parent.is_dir():
         raise UsageError(f"--rrd {args.rrd}: folder {args.rrd.parent} does not exist")
 
@@ -187,7 +185,8 @@ def run(args: argparse.Namespace) -> int:
         from teleop.sim.cell import Cell
 
         cell = Cell()
-        controller = JogController(cell, JogConfig(mode=args.mode))
+        config = JogConfig() if args.mode is None else JogConfig(mode=args.mode)
+        controller = JogController(cell, config)
         progress = common.Progress("run", quiet=args.quiet)
         with Recorder(args.rrd) as rec:
             session = Session(
@@ -207,7 +206,7 @@ def run(args: argparse.Namespace) -> int:
     doc = result.to_json_dict()
     doc["glove"] = args.glove
     doc["model"] = str(args.model)
-    doc["mode"] = args.mode
+    doc["mode"] = config.mode.value
     doc["command_map"] = cmap.name
     if args.json is not None:
         common.write_json(args.json, doc)

@@ -54,7 +54,7 @@ def add_arguments(parser) -> None:
         type=int,
         default=None,
         metavar="N",
-        help="repetitions (paper-test default 100, training 20, test4 10, random 10 x 10 steps)",
+        help="repetitions (default: the script's own, see glove.sim.scripts.script_by_name)",
     )
     parser.add_argument("--seed", type=int, default=0, metavar="N", help="random seed (default: 0)")
     parser.add_argument(
@@ -70,7 +70,7 @@ def add_arguments(parser) -> None:
         type=Path,
         default=None,
         metavar="CSV",
-        help="UC2017 CSV for --stats (default: the shared copy)",
+        help="UC2017 CSV for --stats (default: users 1-6, shipped with the package)",
     )
     add_common(parser, json_out=True)
 

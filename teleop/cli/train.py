@@ -20,6 +20,9 @@ DESCRIPTION = (
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    from spotting.config import NONGESTURE_MODES, TRAINERS
+    from spotting.experiments.runner import CONFIG_NAMES
+
     parser.add_argument(
         "--data",
         nargs="+",
@@ -33,20 +36,23 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--preset",
-        choices=("paper", "ours"),
+        choices=CONFIG_NAMES,
         default="ours",
-        help="starting configuration (default: ours)",
+        help="starting configuration (default: %(default)s)",
     )
     parser.add_argument(
-        "--n-lag", type=int, metavar="N", help="n of the features [x(t), x(t-n)] (default 3)"
+        "--n-lag",
+        type=int,
+        metavar="N",
+        help="n of the features [x(t), x(t-n)] (default: the preset's)",
     )
     parser.add_argument("--epochs", type=int, metavar="N", help="training epochs of each net")
     parser.add_argument(
-        "--trainer", choices=("backprop", "fast"), help="backprop (the paper's) or fast (iRprop+)"
+        "--trainer", choices=TRAINERS, help="backprop (the paper's) or fast (iRprop+)"
     )
     parser.add_argument(
         "--nongestures",
-        choices=("none", "manual", "mined", "random", "mined+random"),
+        choices=NONGESTURE_MODES,
         help="how net 2's classes are obtained",
     )
     parser.add_argument("--gestures", metavar="G1,G2,...", help="train net 1 on these classes only")
@@ -60,7 +66,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--release", type=int, metavar="M", help="samples without it before a gesture is released"
     )
     parser.add_argument(
-        "--seed", type=int, metavar="N", help="seed of every random choice (default 0)"
+        "--seed", type=int, metavar="N", help="seed of every random choice (default: the preset's)"
     )
     add_common(parser, json_out=True, quiet=True)
 

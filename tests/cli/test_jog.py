@@ -97,7 +97,16 @@ def test_bad_input_is_one_line_on_stderr_with_status_2(argv, message, capsys, tm
 
 
 def test_speed_above_the_iso_limit_is_a_usage_error(capsys):
+    # the limit is JogConfig's: the command line passes the speed on and reports its error
+    assert main(["jog", "--commands", "X+ 1", "--speed", "0.3"]) == 2
+    err = capsys.readouterr().err
+    assert "0 < speed <= 0.25 m/s" in err and err.count("\n") == 1
+
+
+def test_angular_speed_and_mode_are_checked_too(capsys):
+    assert main(["jog", "--commands", "X+ 1", "--angular-speed", "3"]) == 2
+    assert "JogConfig.angular_speed_rps: expected at most 2 rad/s" in capsys.readouterr().err
     with pytest.raises(SystemExit) as exc:
-        main(["jog", "--commands", "X+ 1", "--speed", "0.3"])
+        main(["jog", "--commands", "X+ 1", "--mode", "sticky"])
     assert exc.value.code == 2
-    assert "0 < speed <= 0.25 m/s" in capsys.readouterr().err
+    assert "argument --mode: expected one of hold, latched, got 'sticky'" in capsys.readouterr().err

@@ -3,15 +3,15 @@ import json
 import pytest
 
 from teleop import bench
-from teleop.bench import BenchResult
+from teleop.bench import BenchResult, Better
 from teleop.cli.main import main
 
 
 def test_a_result_passes_on_the_side_its_target_names():
-    assert BenchResult("a", "s", 1.0, (1.0,), 2.0, "lower", "").passed is True
-    assert BenchResult("a", "s", 3.0, (3.0,), 2.0, "lower", "").passed is False
-    assert BenchResult("a", "x", 3.0, (3.0,), 2.0, "higher", "").passed is True
-    assert BenchResult("a", "x", 3.0, (3.0,), None, "higher", "").passed is None
+    assert BenchResult("a", "s", 1.0, (1.0,), 2.0, Better.LOWER, "").passed is True
+    assert BenchResult("a", "s", 3.0, (3.0,), 2.0, Better.LOWER, "").passed is False
+    assert BenchResult("a", "x", 3.0, (3.0,), 2.0, Better.HIGHER, "").passed is True
+    assert BenchResult("a", "x", 3.0, (3.0,), None, Better.HIGHER, "").passed is None
 
 
 def test_parser_case_really_parses_ten_thousand_records():
@@ -22,8 +22,8 @@ def test_parser_case_really_parses_ten_thousand_records():
 @pytest.fixture
 def fake_results(monkeypatch):
     results = [
-        BenchResult("fast thing", "us", 5.0, (4.0, 5.0, 6.0), 10.0, "lower", "n"),
-        BenchResult("slow thing", "s", 50.0, (50.0,), 10.0, "lower", "n"),
+        BenchResult("fast thing", "us", 5.0, (4.0, 5.0, 6.0), 10.0, Better.LOWER, "n"),
+        BenchResult("slow thing", "s", 50.0, (50.0,), 10.0, Better.LOWER, "n"),
     ]
     monkeypatch.setattr(bench, "run_bench", lambda quick=False, progress=None: results)
     return results
