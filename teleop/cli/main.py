@@ -68,7 +68,8 @@ class _Version(argparse.Action):
             version = importlib.metadata.version(DISTRIBUTION)
         except importlib.metadata.PackageNotFoundError:
             parser.exit(1, f"{parser.prog}: {DISTRIBUTION} is not installed (no version)\n")
-        parser.exit(0, f"{parser.prog} {version}\n")
+        print(f"{parser.prog} {version}")  # on stdout, as argparse's own version action
+        parser.exit(0)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,20 +1,30 @@
 """The command line as a whole (DESIGN §6): subcommands, exit status, one-line usage errors."""
 
+import importlib
+import importlib.metadata
+import pkgutil
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 
+import teleop.cli
 from teleop.cli.main import SUBCOMMANDS, build_parser, main
 
+cli_main = importlib.import_module(
+    "teleop.cli.main"
+)  # the module (teleop.cli.main is the function)
 
-def test_every_built_subcommand_has_help_and_exits_0(capsys):
+REPO = Path(__file__).resolve().parents[2]
+
+
+def test_every_subcommand_has_help_and_exits_0(capsys):
     names = build_parser()._subparsers._group_actions[0].choices
+    assert list(names) == list(SUBCOMMANDS)
     assert {"simulate", "info", "record", "train", "evaluate", "reproduce", "jog", "bench"} <= set(
         names
     )
-    assert set(names) <= set(SUBCOMMANDS)
     for name in names:
         with pytest.raises(SystemExit) as exc:
             main([name, "--help"])
@@ -59,3 +69,60 @@ def test_the_console_script_reports_bad_input_without_a_traceback(tmp_path):
         out.stderr.startswith(f"glove-teleop info: error: {bad}") and "Traceback" not in out.stderr
     )
     assert out.stderr.count("\n") == 1 and bad.read_text() == "hello"
+
+
+def test_version_is_the_installed_distributions(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["--version"])
+    assert exc.value.code == 0
+    version = importlib.metadata.version("glove-teleop")
+    assert capsys.readouterr().out == f"glove-teleop {version}\n"
+
+
+def test_help_lists_every_subcommand_in_order_with_its_help_line(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["--help"])
+    assert exc.value.code == 0
+    out = capsys.readouterr().out
+    assert "--version" in out
+    listing = out[out.index("COMMAND\n") :]
+    positions = [listing.index(f"    {name} ") for name in SUBCOMMANDS]
+    assert positions == sorted(positions)
+    flat = " ".join(listing.split())
+    for name in SUBCOMMANDS:
+        help_line = " ".join(importlib.import_module(f"teleop.cli.{name}").HELP.split())
+        assert f"{name} {help_line}" in flat
+
+
+def test_every_subcommand_module_is_listed():
+    helpers = {"common", "main"}
+    modules = {m.name for m in pkgutil.iter_modules(teleop.cli.__path__)} - helpers
+    assert modules == set(SUBCOMMANDS)
+
+
+def test_a_listed_subcommand_without_a_module_is_an_error_not_a_skip(monkeypatch):
+    monkeypatch.setattr(cli_main, "SUBCOMMANDS", (*SUBCOMMANDS, "no_such_subcommand"))
+    with pytest.raises(ModuleNotFoundError, match="teleop.cli.no_such_subcommand"):
+        build_parser()
+
+
+def test_scripts_bench_is_the_bench_subcommand():
+    env = {"PYTHONPATH": str(REPO), "PATH": "/usr/bin:/bin"}
+    script = subprocess.run(
+        [sys.executable, str(REPO / "scripts" / "bench.py"), "--help"],
+        capture_output=True,
+        text=True,
+        env=env,
+    )
+    assert script.returncode == 0, script.stderr
+    sub = subprocess.run(
+        [
+            sys.executable,
+            "-c",
+            "import sys; from teleop.cli.main import main; sys.exit(main(['bench', '--help']))",
+        ],
+        capture_output=True,
+        text=True,
+        env=env,
+    )
+    assert script.stdout == sub.stdout and "usage: glove-teleop bench" in script.stdout

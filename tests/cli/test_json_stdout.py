@@ -1,0 +1,101 @@
+"""``--json -`` on every subcommand that takes ``--json``: the JSON alone on stdout, the report on stderr.
+
+Each case is the cheapest run of its subcommand that succeeds.
+"""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from glove.cyberglove.emulator import CyberGloveEmulator, default_raw
+from teleop import bench
+from teleop.bench import BenchResult, Better
+from teleop.cli.main import build_parser, main
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory):
+    """A small training recording, a spotter trained on it and a short test recording."""
+    d = tmp_path_factory.mktemp("json")
+    train, test, model = d / "train.npz", d / "test.npz", d / "model.npz"
+    for out, script, seed in ((train, "training", "1"), (test, "paper-test", "2")):
+        argv = ["simulate", "--out", str(out), "--script", script, "--reps", "1", "--seed", seed]
+        assert main([*argv, "--quiet"]) == 0
+    argv = ["train", "--data", str(train), "--out", str(model), "--epochs", "20", "--quiet"]
+    assert main(argv) == 0
+    return {"train": train, "test": test, "model": model, "dir": d}
+
+
+def _argv(name, files, tmp_path):
+    """The command line of subcommand ``name`` without ``--json -``, and a word of its report."""
+    model, test = str(files["model"]), str(files["test"])
+    return {
+        "simulate": (["--out", str(tmp_path / "s.npz"), "--reps", "1"], "wrote "),
+        "info": ([test], "samples "),
+        "train": (
+            ["--data", str(files["train"]), "--out", str(tmp_path / "m"), "--epochs", "5"],
+            "trained ",
+        ),
+        "evaluate": (["--model", model, "--data", test], "mean RR"),
+        "reproduce": (
+            "--tests 1 --reps 1 --train-reps 2 --configs paper --jobs 1 "
+            "--spotter paper.epochs=5".split(),
+            "Table II",
+        ),
+        "jog": (["--commands", "X+ 0.05"], "jog: 5 ticks"),
+        "run": (["--glove", f"replay:{test}", "--model", model], "run: "),
+        "bench": (["--quick"], "fast thing"),
+    }[name]
+
+
+JSON_SUBCOMMANDS = ("simulate", "info", "record", "train", "evaluate", "reproduce", "jog", "run")
+JSON_SUBCOMMANDS += ("bench",)
+
+
+def test_the_cases_cover_every_subcommand_that_takes_json():
+    subparsers = build_parser()._subparsers._group_actions[0].choices
+    takes_json = {
+        name
+        for name, p in subparsers.items()
+        if any("--json" in a.option_strings for a in p._actions)
+    }
+    assert takes_json == set(JSON_SUBCOMMANDS)
+
+
+@pytest.mark.parametrize("name", JSON_SUBCOMMANDS)
+def test_json_dash_writes_only_the_json_to_stdout(name, files, tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(
+        bench,
+        "run_bench",
+        lambda quick=False, progress=None: [
+            BenchResult("fast thing", "us", 5.0, (5.0,), 10.0, Better.LOWER, "n")
+        ],
+    )
+    capsys.readouterr()
+    if name == "record":
+        with CyberGloveEmulator(default_raw(20)) as emu:
+            out = str(tmp_path / "r.npz")
+            argv = ["record", "--port", emu.port, "--out", out, "--samples", "20"]
+            rc = main([*argv, "--timeout", "1", "--json", "-"])
+        report = "recorded 20 samples"
+    else:
+        args, report = _argv(name, files, tmp_path)
+        rc = main([name, *args, "--json", "-"])
+    captured = capsys.readouterr()
+    assert rc == 0, captured.err
+    doc = json.loads(captured.out)  # nothing but the JSON
+    assert isinstance(doc, dict) and doc
+    assert report in captured.err
+    assert not (tmp_path / "-").exists()  # "-" is standard output, never a file named "-"
+
+
+def test_json_to_a_missing_folder_fails_before_running(tmp_path, capsys):
+    missing = tmp_path / "no" / "x.json"
+    assert main(["jog", "--commands", "X+ 0.05", "--json", str(missing)]) == 2
+    err = capsys.readouterr().err
+    assert (
+        err
+        == f"glove-teleop jog: error: --json {missing}: folder {missing.parent} does not exist\n"
+    )
