@@ -1,8 +1,10 @@
-"""Performance figures of every stage, with their targets (``glove-teleop bench``, ``scripts/bench.py``).
+"""Performance figures of every stage, with their targets.
 
-Each case measures one thing several times and reports the median (and the spread) in its own unit, with
-the target it is held to. Timed figures belong here, never in unit tests: a shared 2-core machine makes
-timed tests flaky. ``quick`` runs fewer repetitions and skips the longest case (the full reproduction).
+``glove-teleop bench`` and ``scripts/bench.py`` both run :func:`run_bench`. Each case measures one
+thing several times and reports the median (and the spread) in its own unit, with the target it is
+held to and the side of it that passes (:class:`Better`). Timed figures belong here, never in unit
+tests: a shared 2-core machine makes timed tests flaky. ``quick`` runs fewer repetitions and skips
+the longest case (the full reproduction).
 """
 
 from __future__ import annotations
@@ -101,7 +103,7 @@ def _timed(fn: Callable[[], object], reps: int) -> list[float]:
     return out
 
 
-# ------------------------------------------------------------------------------------------------------
+# ------------------------------------------------------------------------------------------------
 def bench_parser(reps: int) -> BenchResult:
     from glove.cyberglove.protocol import RecordParser, encode_record
 
@@ -318,7 +320,8 @@ def bench_reproduce() -> BenchResult:
         [s],
         120.0,
         Better.LOWER,
-        "spotting.experiments.runner.run_experiments with the defaults of `glove-teleop reproduce`, 2 jobs",
+        "spotting.experiments.runner.run_experiments with the defaults of "
+        "`glove-teleop reproduce`, 2 jobs",
     )
 
 

@@ -1,4 +1,7 @@
-"""``glove-teleop bench``: the performance figures with their targets (``scripts/bench.py`` is the same)."""
+"""``glove-teleop bench``: the performance figures with their targets.
+
+``scripts/bench.py`` runs this same subcommand.
+"""
 
 from __future__ import annotations
 
@@ -9,10 +12,10 @@ from teleop.cli.common import Progress, add_common, write_json
 
 HELP = "measure the performance figures (medians, targets) and write them as JSON"
 DESCRIPTION = (
-    "Measure every stage's performance figure: serial parsing, glove simulation, Spotter.push, training "
-    "(backprop vs iRprop+), the control tick, jogging real-time factor, Rerun logging and (without --quick) "
-    "the full reproduction of Tests 1-4. Prints a table; --json writes the figures. Exit 1 when a target "
-    "is missed."
+    "Measure every stage's performance figure: serial parsing, glove simulation, Spotter.push, "
+    "training (backprop vs iRprop+), the control tick, jogging real-time factor, Rerun logging and "
+    "(without --quick) the full reproduction of Tests 1-4. Prints a table; --json writes the "
+    "figures. Exit 1 when a target is missed."
 )
 
 

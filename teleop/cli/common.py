@@ -161,7 +161,7 @@ def _default(obj):
 
 
 class Progress:
-    """A one-line progress counter on stderr; silent when ``quiet`` or when stderr is not a terminal."""
+    """A one-line progress counter on stderr; silent when ``quiet`` or stderr is not a terminal."""
 
     def __init__(
         self, label: str, total: int | None = None, *, quiet: bool = False, every_s: float = 0.2

@@ -1,4 +1,7 @@
-"""``glove-teleop evaluate``: spotting metrics of a model on labelled recordings, or UC2017 leave-one-user-out."""
+"""``glove-teleop evaluate``: spotting metrics of a model on labelled recordings, or UC2017 LOUO.
+
+LOUO: leave-one-user-out on the real UC2017 snapshots.
+"""
 
 from __future__ import annotations
 
@@ -14,13 +17,17 @@ from teleop.cli.common import (
     write_json,
 )
 
-HELP = "spotting metrics on labelled recordings (RR, substitutions, insertions, deletions, latency), or UC2017 LOUO"
+HELP = (
+    "spotting metrics on labelled recordings (RR, substitutions, insertions, deletions, latency), "
+    "or UC2017 LOUO"
+)
 DESCRIPTION = (
-    "Either --model MODEL --data FILE...: run a trained spotter over labelled recordings, sample by sample "
-    "as online, and score its decisions (per gesture: occurrences, correct, substitutions, deletions, RR; "
-    "insertions, latency, spurious switches; snapshot files (meta kind 'snapshots') get static accuracy "
-    "instead). Or --uc2017 CSV --protocol louo: leave-one-user-out on the real UC2017 CyberGlove II "
-    "snapshots with the paper's net and with ours, 24-way accuracy and the open-set figures."
+    "Either --model MODEL --data FILE...: run a trained spotter over labelled recordings, sample "
+    "by sample as online, and score its decisions (per gesture: occurrences, correct, "
+    "substitutions, deletions, RR; insertions, latency, spurious switches; snapshot files (meta "
+    "kind 'snapshots') get static accuracy instead). Or --uc2017 CSV --protocol louo: "
+    "leave-one-user-out on the real UC2017 CyberGlove II snapshots with the paper's net and with "
+    "ours, 24-way accuracy and the open-set figures."
 )
 
 
@@ -90,7 +97,8 @@ def run(args: argparse.Namespace) -> int:
     if args.uc2017 is not None:
         if args.model is not None or args.data:
             raise UsageError(
-                "--uc2017 trains its own nets: give either --uc2017 CSV or --model MODEL --data FILE..."
+                "--uc2017 trains its own nets: give either --uc2017 CSV or "
+                "--model MODEL --data FILE..."
             )
         return _run_uc2017(args)
     if args.model is None or not args.data:
@@ -109,7 +117,9 @@ def _run_model(args: argparse.Namespace) -> int:
     spotter = Spotter.load(args.model)
     recordings = load_recordings(args.data)
     bar = Progress("evaluate", len(recordings), quiet=args.quiet)
-    streams, per_file, n_push, t_push = [], {}, 0, 0.0
+    streams: list[StreamMetrics] = []
+    per_file: dict[str, dict[str, object]] = {}
+    n_push, t_push = 0, 0.0
     for path, rec in zip(args.data, recordings, strict=True):
         if not rec.has_truth:
             raise UsageError(f"{path}: has no ground truth (labels/phases) to evaluate against")
@@ -118,19 +128,21 @@ def _run_model(args: argparse.Namespace) -> int:
             pred = spotter.decide(feats)
             truth = [rec.label_of(i) for i in range(len(rec))]
             ng = rec.meta.get("non_gesture_classes") or rec.meta.get("nongesture_classes") or ()
-            m = static_metrics(truth, pred, nongesture_classes=ng)
-            per_file[str(path)] = {"kind": "snapshots", **m.to_dict()}
-            print(f"{path}: {len(rec)} snapshots, accuracy {m.to_dict().get('accuracy')}")
+            static = static_metrics(truth, pred, nongesture_classes=ng)
+            per_file[str(path)] = {"kind": "snapshots", **static.to_dict()}
+            print(f"{path}: {len(rec)} snapshots, accuracy {static.to_dict().get('accuracy')}")
         else:
+
+            def progress(done: int, n: int, name: str = path.name) -> None:
+                bar.update(0, f"{name} {done}/{n}")
+
             t0 = time.perf_counter()
-            spots = spotter.run(
-                rec, progress=lambda done, n, name=path.name: bar.update(0, f"{name} {done}/{n}")
-            )
+            spots = spotter.run(rec, progress=progress)
             t_push += time.perf_counter() - t0
             n_push += len(rec)
-            m = stream_metrics(rec, spots, gestures=spotter.gesture_classes)
-            streams.append(m)
-            per_file[str(path)] = {"kind": "stream", **m.to_dict()}
+            stream = stream_metrics(rec, spots, gestures=spotter.gesture_classes)
+            streams.append(stream)
+            per_file[str(path)] = {"kind": "stream", **stream.to_dict()}
         bar.update(1, path.name)
     bar.done()
     result: dict = {
@@ -144,18 +156,21 @@ def _run_model(args: argparse.Namespace) -> int:
         result["metrics"] = d
         result["push_us"] = 1e6 * t_push / max(1, n_push)
         print(
-            f"{'gesture':>10} {'occ':>5} {'ok':>5} {'sub':>4} {'del':>4} {'RR %':>7} {'latency ms':>10}"
+            f"{'gesture':>10} {'occ':>5} {'ok':>5} {'sub':>4} {'del':>4} {'RR %':>7} "
+            f"{'latency ms':>10}"
         )
         for g, c in d["per_gesture_counts"].items():
             lat = c["latency_ms"]
             lat_s = f"{lat:10.0f}" if isinstance(lat, (int, float)) and lat == lat else f"{'-':>10}"
             rr = c["rr"]
             print(
-                f"{g:>10} {c['occurrences']:5d} {c['correct']:5d} {c['substitutions']:4d} {c['deletions']:4d} "
+                f"{g:>10} {c['occurrences']:5d} {c['correct']:5d} "
+                f"{c['substitutions']:4d} {c['deletions']:4d} "
                 f"{rr if rr is None else format(rr, '7.1f'):>7} {lat_s}"
             )
         print(
-            f"mean RR {d['mean_rr']:.2f} %, substitutions {d['substitutions']}, deletions {d['deletions']}, "
+            f"mean RR {d['mean_rr']:.2f} %, substitutions {d['substitutions']}, "
+            f"deletions {d['deletions']}, "
             f"insertions {d['insertions']} ({d['insertions_per_1000']:.2f} per 1000 gestures), "
             f"spurious switches {d['spurious_switches']}; {result['push_us']:.1f} us per push "
             f"over {n_push} samples"
@@ -189,7 +204,8 @@ def _run_uc2017(args: argparse.Namespace) -> int:
     bar.done()
     louo = result["louo"]
     print(
-        f"UC2017 leave-one-user-out, {len(data)} snapshots, users {', '.join(str(u) for u in data.users)} "
+        f"UC2017 leave-one-user-out, {len(data)} snapshots, "
+        f"users {', '.join(str(u) for u in data.users)} "
         "(x(t-n) := x(t): snapshots have no time axis)"
     )
     users = [str(u) for u in data.users]
@@ -203,10 +219,12 @@ def _run_uc2017(args: argparse.Namespace) -> int:
         print(
             f"{c:>8} {louo[c]['accuracy']:9.1f} "
             + " ".join(f"{louo[c]['per_user'][u]:6.1f}" for u in users)
-            + f" {o['recognised']:9.1f} {o['false_accept']:9.1f} {result['details']['seconds'][c]:7.1f}"
+            + f" {o['recognised']:9.1f} {o['false_accept']:9.1f}"
+            + f" {result['details']['seconds'][c]:7.1f}"
         )
     print(
-        "anchors (scikit-learn, 8 users): MLP 87.0 %, random forest 91.0 % LOUO; open set 79.9 % / 1.1 %"
+        "anchors (scikit-learn, 8 users): MLP 87.0 %, random forest 91.0 % LOUO; "
+        "open set 79.9 % / 1.1 %"
     )
     if args.json:
         write_json(args.json, result)

@@ -1,4 +1,7 @@
-"""``glove-teleop info FILE``: summarise a recording (.npz, .csv, or an interrupted recording's folder)."""
+"""``glove-teleop info FILE``: summarise a recording.
+
+FILE is a .npz recording, a .csv export or an interrupted recording's folder.
+"""
 
 from __future__ import annotations
 
@@ -7,21 +10,24 @@ from pathlib import Path
 
 from teleop.cli.common import UsageError, add_common, write_json
 
-HELP = "summarise a recording: samples, duration, period and jitter, classes, users, gaps, drops, bad samples"
+HELP = (
+    "summarise a recording: samples, duration, period and jitter, classes, users, gaps, drops, "
+    "bad samples"
+)
 DESCRIPTION = (
     "Summarise a glove recording: samples, duration, nominal and measured period with jitter, gaps "
-    "(time steps longer than 1.5 periods), classes and users with counts, phases, dropped bytes and "
-    "records, and bad samples (an angle beyond its channel's plausible range by more than 25 % of the "
-    "range). FILE is a .npz recording, a .csv export, or the FILE.npz.partial folder an interrupted "
-    "recording left behind (use --recover OUT.npz to save what it holds)."
+    "(time steps longer than 1.5 periods), classes and users with counts, phases, dropped bytes "
+    "and records, and bad samples (an angle beyond its channel's plausible range by more than 25 % "
+    "of the range). FILE is a .npz recording, a .csv export, or the FILE.npz.partial folder an "
+    "interrupted recording left behind (use --recover OUT.npz to save what it holds)."
 )
 
 GAP_FACTOR = 1.5
 """A time step longer than this many nominal periods is a gap."""
 MAX_GAPS_LISTED = 20
 OUT_OF_RANGE_MARGIN = 0.25
-"""An angle beyond a channel's plausible range (glove/layout.py) by more than this fraction of the range
-counts as out of range: a bad sample or a bad calibration."""
+"""An angle beyond a channel's plausible range (glove/layout.py) by more than this fraction of the
+range counts as out of range: a bad sample or a bad calibration."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -132,7 +138,8 @@ def format_summary(s: dict) -> str:
     gaps = s["gaps"]
     gap_text = f"{gaps['count']} (steps > {_ms(gaps['threshold_s'])}"
     if gaps["count"]:
-        gap_text += f", {gaps['missing_periods']} periods missing); first at sample {gaps['first'][0]['index']}"
+        gap_text += f", {gaps['missing_periods']} periods missing); "
+        gap_text += f"first at sample {gaps['first'][0]['index']}"
         gap_text += f" (t={gaps['first'][0]['t_s']:.3f} s, step {_ms(gaps['first'][0]['step_s'])})"
     else:
         gap_text += ")"
@@ -147,7 +154,8 @@ def format_summary(s: dict) -> str:
         f"format     {s['format']} v{s['version']}, source {s['source']}",
         f"samples    {n}",
         f"duration   {s['duration_s']:.3f} s",
-        f"period     nominal {_ms(s['period_s'])}, measured {_ms(s['measured_period_s'])} (median), "
+        f"period     nominal {_ms(s['period_s'])}, "
+        f"measured {_ms(s['measured_period_s'])} (median), "
         f"jitter {_ms(s['jitter_s'])} (std), steps {_ms(s['min_step_s'])}..{_ms(s['max_step_s'])}",
         f"gaps       {gap_text}",
         f"dropped    {s['dropped_bytes']} bytes, {s['dropped_records']} records",

@@ -9,13 +9,16 @@ import time
 from teleop.cli import common
 from teleop.cli.common import UsageError
 
-HELP = "drive the simulated cell from a command script ('X+ 1.0; STOP 0.5; VACUUM_ON 0; ...'), no glove"
+HELP = (
+    "drive the simulated cell from a command script ('X+ 1.0; STOP 0.5; VACUUM_ON 0; ...'), "
+    "no glove"
+)
 DESCRIPTION = (
     "Runs a command script on the MuJoCo cell: each entry is a command held for that many seconds "
-    "(motion commands arrive once per 15 ms glove sample, one-shot commands SAVE_POSE, VACUUM_ON and "
-    "VACUUM_OFF fire once; NONE sends nothing). The control loop runs at 100 Hz with 2 ms physics. "
-    "Prints a one-line summary; --json writes every control tick (t, command, status, tcp_pos, tcp_quat "
-    "[w,x,y,z], q, attached) and a summary; --rrd writes a Rerun recording."
+    "(motion commands arrive once per 15 ms glove sample, one-shot commands SAVE_POSE, VACUUM_ON "
+    "and VACUUM_OFF fire once; NONE sends nothing). The control loop runs at 100 Hz with 2 ms "
+    "physics. Prints a one-line summary; --json writes every control tick (t, command, status, "
+    "tcp_pos, tcp_quat [w,x,y,z], q, attached) and a summary; --rrd writes a Rerun recording."
 )
 
 MAX_SCRIPT_S = 600.0
@@ -89,7 +92,8 @@ def run(args: argparse.Namespace) -> int:
     s = doc["summary"]
     pos = ", ".join(f"{x:.4f}" for x in s["final_tcp_pos"])
     print(
-        f"jog: {s['ticks']} ticks ({s['duration_s']:.2f} s simulated, {wall:.2f} s wall), final TCP ({pos}) m, "
+        f"jog: {s['ticks']} ticks ({s['duration_s']:.2f} s simulated, {wall:.2f} s wall), "
+        f"final TCP ({pos}) m, "
         f"max TCP speed {s['max_tcp_speed_mps']:.3f} m/s, attached {s['attached']}, "
         f"statuses {', '.join(s['statuses_seen'])}",
         file=sys.stdout,

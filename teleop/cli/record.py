@@ -12,11 +12,11 @@ from teleop.cli.common import Progress, TaskFailed, UsageError, add_common, writ
 HELP = "read a CyberGlove II over a serial port into a recording (.npz)"
 DESCRIPTION = (
     "Record a CyberGlove II stream (115200 baud) into a .npz recording with the raw bytes, the "
-    "calibrated angles, the button and the drop counters. Stops after --duration seconds of glove time "
-    "or --samples samples, or on Ctrl-C (which keeps everything recorded). The recording is flushed "
-    "to OUT.npz.partial/ every --chunk samples, so even a killed process loses at most one chunk "
-    "(recover with `glove-teleop info OUT.npz.partial --recover OUT.npz`). If the glove stops or "
-    "fails mid-stream the samples so far are saved and the exit status is 1."
+    "calibrated angles, the button and the drop counters. Stops after --duration seconds of glove "
+    "time or --samples samples, or on Ctrl-C (which keeps everything recorded). The recording is "
+    "flushed to OUT.npz.partial/ every --chunk samples, so even a killed process loses at most one "
+    "chunk (recover with `glove-teleop info OUT.npz.partial --recover OUT.npz`). If the glove "
+    "stops or fails mid-stream the samples so far are saved and the exit status is 1."
 )
 
 logger = logging.getLogger(__name__)
@@ -161,7 +161,8 @@ def run(args: argparse.Namespace) -> int:
     if args.json is not None:
         write_json(args.json, summary)
     print(
-        f"recorded {n} samples ({end_t:.3f} s of glove time) to {out}; dropped {glove.dropped_bytes} bytes, "
+        f"recorded {n} samples ({end_t:.3f} s of glove time) to {out}; "
+        f"dropped {glove.dropped_bytes} bytes, "
         f"{glove.dropped_records} records"
         + ("; stopped by Ctrl-C" if stopped_by == "interrupt" else "")
     )

@@ -103,8 +103,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         action="append",
         default=[],
         metavar="CONFIG.FIELD=VALUE",
-        help="override a SpotterConfig field of one configuration, e.g. paper.alpha=1.0; repeatable "
-        "(for sensitivity studies; the tables then no longer show the presets)",
+        help="override a SpotterConfig field of one configuration, e.g. paper.alpha=1.0; "
+        "repeatable (for sensitivity studies; the tables then no longer show the presets)",
     )
     parser.add_argument(
         "--jobs",

@@ -10,18 +10,23 @@ from pathlib import Path
 from teleop.cli import common
 from teleop.cli.common import TaskFailed, UsageError
 
-HELP = "the full pipeline: glove (sim, replay:FILE or serial:PORT) → spotter → commands → arm, recorded to Rerun"
+HELP = (
+    "the full pipeline: glove (sim, replay:FILE or serial:PORT) → spotter → commands → arm, "
+    "recorded to Rerun"
+)
 
 DEFAULT_GESTURES = "rest 0.5; G2 on 0.6; G1 on 1.5; rest 0.5"
-"""The default ``--glove sim`` operator: jog X+ (about 1 s with transitions and hold spread), then STOP."""
+"""The default ``--glove sim`` operator: jog X+ (about 1 s with transitions and hold spread),
+then STOP."""
 
 DESCRIPTION = (
     "Runs a glove stream through a trained spotter (--model), the command map (Table I unless "
-    "--command-map) and the jogging controller on the MuJoCo cell. --glove sim plays a gesture list on "
-    "the simulated glove (--gestures 'G3 on 1; G1 0.5', or --script NAME; default "
-    f"{DEFAULT_GESTURES!r}); replay:FILE replays a recording as fast as the CPU allows; serial:PORT "
-    "reads a CyberGlove II at its own pace (Ctrl-C ends it). The glove's sample clock drives the 100 Hz "
-    "control loop. Prints a one-line summary; --json writes the session result, --rrd a Rerun recording."
+    "--command-map) and the jogging controller on the MuJoCo cell. --glove sim plays a gesture "
+    "list on the simulated glove (--gestures 'G3 on 1; G1 0.5', or --script NAME; default "
+    f"{DEFAULT_GESTURES!r}); replay:FILE replays a recording as fast as the CPU allows; "
+    "serial:PORT reads a CyberGlove II at its own pace (Ctrl-C ends it). The glove's sample clock "
+    "drives the 100 Hz control loop. Prints a one-line summary; --json writes the session result, "
+    "--rrd a Rerun recording."
 )
 
 MAX_SIM_S = 600.0
@@ -29,10 +34,11 @@ MAX_SIM_S = 600.0
 
 
 def parse_gestures(text: str) -> list[tuple[str | None, bool, float]]:
-    """``"G2 on 1.5; G1 0.5; rest 1"`` → ``[("G2", True, 1.5), ("G1", False, 0.5), (None, False, 1.0)]``.
+    """A gesture list: ``"G2 on 1.5; G1 0.5; rest 1"`` →
+    ``[("G2", True, 1.5), ("G1", False, 0.5), (None, False, 1.0)]``.
 
-    Entries are separated by ``;`` or newlines: a gesture name (or ``rest``), an optional button state
-    ``on``/``off`` (default off) and the hold time in seconds (an ``s`` suffix is allowed).
+    Entries are separated by ``;`` or newlines: a gesture name (or ``rest``), an optional button
+    state ``on``/``off`` (default off) and the hold time in seconds (an ``s`` suffix is allowed).
 
     Raises:
         UsageError: naming the entry and what was expected.
@@ -140,7 +146,8 @@ def _open_source(args: argparse.Namespace):
             script = scripted(parse_gestures(args.gestures or DEFAULT_GESTURES), name="run")
         if script.nominal_duration_s > MAX_SIM_S:
             raise UsageError(
-                f"--glove sim: the script lasts {script.nominal_duration_s:g} s, more than the {MAX_SIM_S:g} s accepted"
+                f"--glove sim: the script lasts {script.nominal_duration_s:g} s, "
+                f"more than the {MAX_SIM_S:g} s accepted"
             )
         user = population([args.user], seed=args.seed)[0]
         return SimulatedGlove(script, user, seed=args.seed)
@@ -213,7 +220,8 @@ def run(args: argparse.Namespace) -> int:
     pos = ", ".join(f"{x:.4f}" for x in result.final_tcp_pos_m)
     runs = ", ".join(f"{c} {k}" for c, k in result.command_runs.items() if c != "NONE") or "none"
     print(
-        f"run: {result.samples} samples, {result.sim_s:.2f} s simulated, {result.wall_s:.2f} s wall; "
+        f"run: {result.samples} samples, {result.sim_s:.2f} s simulated, "
+        f"{result.wall_s:.2f} s wall; "
         f"commands {runs}; final TCP ({pos}) m, attached {result.attached}, "
         f"statuses {', '.join(result.statuses_seen) or 'none'}"
         + (" (interrupted)" if result.interrupted else ""),

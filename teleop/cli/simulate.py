@@ -1,5 +1,7 @@
-"""``glove-teleop simulate``: write a labelled recording from the simulated glove; ``--stats`` prints the
-simulator's spreads beside the real UC2017 ones."""
+"""``glove-teleop simulate``: write a labelled recording from the simulated glove.
+
+``--stats`` prints the simulator's spreads beside the real UC2017 ones.
+"""
 
 from __future__ import annotations
 
@@ -10,10 +12,11 @@ from teleop.cli.common import Progress, UsageError, add_common, write_json
 
 HELP = "write a labelled glove recording from the simulated glove"
 DESCRIPTION = (
-    "Simulate synthetic users performing a script (the paper's test sequence, training demonstrations, "
-    "Test 4's 30 gestures, random sequences) and write a recording with its ground truth (class held, "
-    "phase, user). User N is the same person for the same --seed and --config, whichever other users are "
-    "chosen. --stats prints the fitted-versus-real spread table (needs the UC2017 CSV)."
+    "Simulate synthetic users performing a script (the paper's test sequence, training "
+    "demonstrations, Test 4's 30 gestures, random sequences) and write a recording with its ground "
+    "truth (class held, phase, user). User N is the same person for the same --seed and --config, "
+    "whichever other users are chosen. --stats prints the fitted-versus-real spread table (needs "
+    "the UC2017 CSV)."
 )
 
 
@@ -134,7 +137,8 @@ def run(args) -> int:
             }
         )
         print(
-            f"wrote {path}: {len(rec)} samples, {rec.duration_s:.1f} s, users {','.join(map(str, ids))}, "
+            f"wrote {path}: {len(rec)} samples, {rec.duration_s:.1f} s, "
+            f"users {','.join(map(str, ids))}, "
             f"script {script.name} ({len(script)} steps per user), seed {args.seed}"
         )
     if args.stats:

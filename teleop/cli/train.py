@@ -10,12 +10,13 @@ from teleop.cli.common import Progress, UsageError, add_common, write_json
 HELP = "train a spotter (both nets, filter settings) on labelled recordings and save it"
 DESCRIPTION = (
     "Train the two-network gesture spotter on labelled glove recordings (.npz or .csv; any source: "
-    "simulated, replayed or a real glove with ground truth) and save it as a model file. Holds of a "
-    "class are positives of net 1; transitions and rests are its all-zero negatives; net 2 is trained "
-    "on non-gestures (manual picks, mined false accepts, random hand shapes, or classes named in a "
-    "recording's meta['nongesture_classes']). --preset paper is the paper's spotter (backprop "
-    "alpha=beta=0.1, 10 000 epochs, no filter, no net 2); --preset ours adds iRprop+, mined+random "
-    "non-gestures and the minimum-active filter. Options given explicitly override the preset."
+    "simulated, replayed or a real glove with ground truth) and save it as a model file. Holds of "
+    "a class are positives of net 1; transitions and rests are its all-zero negatives; net 2 is "
+    "trained on non-gestures (manual picks, mined false accepts, random hand shapes, or classes "
+    "named in a recording's meta['nongesture_classes']). --preset paper is the paper's spotter "
+    "(backprop alpha=beta=0.1, 10 000 epochs, no filter, no net 2); --preset ours adds iRprop+, "
+    "mined+random non-gestures and the minimum-active filter. Options given explicitly override "
+    "the preset."
 )
 
 
@@ -130,7 +131,8 @@ def run(args: argparse.Namespace) -> int:
     spotter.meta["data"] = [str(p) for p in args.data]
     path = spotter.save(out)
     print(
-        f"trained {args.preset} spotter on {len(recordings)} file(s), {sum(len(r) for r in recordings)} samples"
+        f"trained {args.preset} spotter on {len(recordings)} file(s), "
+        f"{sum(len(r) for r in recordings)} samples"
     )
     print(
         f"  net 1: {len(summary.gesture_classes)} gestures ({', '.join(summary.gesture_classes)}), "
@@ -140,7 +142,8 @@ def run(args: argparse.Namespace) -> int:
     )
     if summary.net2 is not None:
         print(
-            f"  net 2: {len(summary.nongesture_classes)} non-gesture classes, {summary.n_patterns_net2} patterns, "
+            f"  net 2: {len(summary.nongesture_classes)} non-gesture classes, "
+            f"{summary.n_patterns_net2} patterns, "
             f"loss {summary.net2.final_loss:.4g}, {summary.net2.seconds:.2f} s"
         )
     else:

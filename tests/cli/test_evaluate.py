@@ -1,4 +1,7 @@
-"""Tests of ``glove-teleop evaluate`` (in-process): a model on recordings, and UC2017 LOUO on a small CSV."""
+"""Tests of ``glove-teleop evaluate`` (in-process).
+
+A model on recordings, and UC2017 LOUO on a small CSV.
+"""
 
 from __future__ import annotations
 

@@ -1,4 +1,5 @@
-"""``glove-teleop jog``: runs a script, writes the issue's JSON and a Rerun file, rejects bad input."""
+"""``glove-teleop jog``: runs a script, writes the issue's JSON and a Rerun file, rejects bad
+input."""
 
 from __future__ import annotations
 

@@ -1,4 +1,6 @@
-"""``--json -`` on every subcommand that takes ``--json``: the JSON alone on stdout, the report on stderr.
+"""``--json -`` on every subcommand that takes ``--json``.
+
+The JSON alone goes to stdout, the human report to stderr.
 
 Each case is the cheapest run of its subcommand that succeeds.
 """
@@ -50,8 +52,17 @@ def _argv(name, files, tmp_path):
     }[name]
 
 
-JSON_SUBCOMMANDS = ("simulate", "info", "record", "train", "evaluate", "reproduce", "jog", "run")
-JSON_SUBCOMMANDS += ("bench",)
+JSON_SUBCOMMANDS = (
+    "simulate",
+    "info",
+    "record",
+    "train",
+    "evaluate",
+    "reproduce",
+    "jog",
+    "run",
+    "bench",
+)
 
 
 def test_the_cases_cover_every_subcommand_that_takes_json():

@@ -37,7 +37,8 @@ def test_every_subcommand_has_help_and_exits_0(capsys):
     [
         (
             [],
-            "glove-teleop: error: the following arguments are required: COMMAND (see glove-teleop --help)",
+            "glove-teleop: error: the following arguments are required: COMMAND "
+            "(see glove-teleop --help)",
         ),
         (["fly"], "glove-teleop: error: argument COMMAND: invalid choice: 'fly'"),
         (
@@ -46,7 +47,8 @@ def test_every_subcommand_has_help_and_exits_0(capsys):
         ),
         (
             ["record", "--port", "/dev/null", "--out", "x.npz", "--timeout", "-1"],
-            "glove-teleop record: error: argument --timeout: expected a positive number of seconds, got '-1'",
+            "glove-teleop record: error: argument --timeout: "
+            "expected a positive number of seconds, got '-1'",
         ),
     ],
 )

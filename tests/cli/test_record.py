@@ -198,7 +198,8 @@ def test_ctrl_c_stops_cleanly_and_keeps_what_was_recorded(tmp_path, capsys):
     stop = threading.Event()
 
     def interrupt_once_streaming(emu):
-        # the stream only starts once the driver is open, so the Ctrl-C lands inside the recording loop
+        # the stream only starts once the driver is open, so the Ctrl-C lands inside the
+        # recording loop
         while not stop.is_set() and emu.records_sent < 20:
             time.sleep(0.005)
         if not stop.is_set():

@@ -1,4 +1,5 @@
-"""``glove-teleop run``, in-process: replay, simulated and serial (emulated) gloves, JSON, Rerun, errors."""
+"""``glove-teleop run``, in-process: replay, simulated and serial (emulated) gloves, JSON, Rerun,
+errors."""
 
 from __future__ import annotations
 
@@ -20,7 +21,8 @@ from teleop.recording import read_rrd
 
 @pytest.fixture(scope="module")
 def files(tmp_path_factory):
-    """A spotter trained on G1 and G2 of simulated user 1, and a replay: rest, G2 + button, G1, rest."""
+    """A spotter trained on G1 and G2 of simulated user 1, and a replay: rest, G2 + button, G1,
+    rest."""
     d = tmp_path_factory.mktemp("run")
     user = population([1], seed=0)[0]
     demos = simulate_session(

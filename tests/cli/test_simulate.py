@@ -1,5 +1,5 @@
-"""``glove-teleop simulate``: writes a labelled recording; --stats prints the spread table; bad input
-exits 2 with one line naming the problem."""
+"""``glove-teleop simulate``: writes a labelled recording; --stats prints the spread table; bad
+input exits 2 with one line naming the problem."""
 
 import json
 
