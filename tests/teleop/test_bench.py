@@ -5,6 +5,7 @@ import pytest
 from teleop import bench
 from teleop.bench import BenchResult, Better
 from teleop.cli.main import main
+from teleop.errors import TeleopError
 
 
 def test_a_result_passes_on_the_side_its_target_names():
@@ -12,6 +13,13 @@ def test_a_result_passes_on_the_side_its_target_names():
     assert BenchResult("a", "s", 3.0, (3.0,), 2.0, Better.LOWER, "").passed is False
     assert BenchResult("a", "x", 3.0, (3.0,), 2.0, Better.HIGHER, "").passed is True
     assert BenchResult("a", "x", 3.0, (3.0,), None, Better.HIGHER, "").passed is None
+
+
+def test_better_is_an_enum_and_the_json_keeps_its_value():
+    r = BenchResult("a", "s", 1.0, (1.0,), 2.0, Better.LOWER, "")
+    assert r.to_dict()["better"] == "lower" and r.to_dict()["passed"] is True
+    with pytest.raises(TeleopError, match="better must be a Better, got 'lower'"):
+        BenchResult("a", "s", 1.0, (1.0,), 2.0, "lower", "")
 
 
 def test_parser_case_really_parses_ten_thousand_records():
