@@ -1,5 +1,7 @@
-"""``glove-teleop simulate``: write a labelled recording from the simulated glove; ``--stats`` prints the
-simulator's spreads beside the real UC2017 ones."""
+"""``glove-teleop simulate``: write a labelled recording from the simulated glove.
+
+``--stats`` prints the simulator's spreads beside the real UC2017 ones.
+"""
 
 from __future__ import annotations
 
@@ -10,10 +12,11 @@ from teleop.cli.common import Progress, UsageError, add_common, write_json
 
 HELP = "write a labelled glove recording from the simulated glove"
 DESCRIPTION = (
-    "Simulate synthetic users performing a script (the paper's test sequence, training demonstrations, "
-    "Test 4's 30 gestures, random sequences) and write a recording with its ground truth (class held, "
-    "phase, user). User N is the same person for the same --seed and --config, whichever other users are "
-    "chosen. --stats prints the fitted-versus-real spread table (needs the UC2017 CSV)."
+    "Simulate synthetic users performing a script (the paper's test sequence, training "
+    "demonstrations, Test 4's 30 gestures, random sequences) and write a recording with its ground "
+    "truth (class held, phase, user). User N is the same person for the same --seed and --config, "
+    "whichever other users are chosen. --stats prints the fitted-versus-real spread table (needs "
+    "the UC2017 CSV)."
 )
 
 
@@ -54,7 +57,7 @@ def add_arguments(parser) -> None:
         type=int,
         default=None,
         metavar="N",
-        help="repetitions (paper-test default 100, training 20, test4 10, random 10 x 10 steps)",
+        help="repetitions (default: the script's own, see glove.sim.scripts.script_by_name)",
     )
     parser.add_argument("--seed", type=int, default=0, metavar="N", help="random seed (default: 0)")
     parser.add_argument(
@@ -70,7 +73,7 @@ def add_arguments(parser) -> None:
         type=Path,
         default=None,
         metavar="CSV",
-        help="UC2017 CSV for --stats (default: the shared copy)",
+        help="UC2017 CSV for --stats (default: users 1-6, shipped with the package)",
     )
     add_common(parser, json_out=True)
 
@@ -134,7 +137,8 @@ def run(args) -> int:
             }
         )
         print(
-            f"wrote {path}: {len(rec)} samples, {rec.duration_s:.1f} s, users {','.join(map(str, ids))}, "
+            f"wrote {path}: {len(rec)} samples, {rec.duration_s:.1f} s, "
+            f"users {','.join(map(str, ids))}, "
             f"script {script.name} ({len(script)} steps per user), seed {args.seed}"
         )
     if args.stats:

@@ -1,4 +1,5 @@
-"""``glove-teleop jog``: runs a script, writes the issue's JSON and a Rerun file, rejects bad input."""
+"""``glove-teleop jog``: runs a script, writes the issue's JSON and a Rerun file, rejects bad
+input."""
 
 from __future__ import annotations
 
@@ -65,7 +66,7 @@ def test_jog_latched_mode_and_speed(tmp_path):
 
 
 def test_jog_writes_a_rerun_recording(tmp_path):
-    from teleop.recording.recorder import read_rrd
+    from teleop.recording import read_rrd
 
     rrd = tmp_path / "jog.rrd"
     assert main(["jog", "--commands", "Z+ 0.3; STOP 0.3", "--rrd", str(rrd), "--quiet"]) == 0
@@ -97,7 +98,16 @@ def test_bad_input_is_one_line_on_stderr_with_status_2(argv, message, capsys, tm
 
 
 def test_speed_above_the_iso_limit_is_a_usage_error(capsys):
+    # the limit is JogConfig's: the command line passes the speed on and reports its error
+    assert main(["jog", "--commands", "X+ 1", "--speed", "0.3"]) == 2
+    err = capsys.readouterr().err
+    assert "0 < speed <= 0.25 m/s" in err and err.count("\n") == 1
+
+
+def test_angular_speed_and_mode_are_checked_too(capsys):
+    assert main(["jog", "--commands", "X+ 1", "--angular-speed", "3"]) == 2
+    assert "JogConfig.angular_speed_rps: expected at most 2 rad/s" in capsys.readouterr().err
     with pytest.raises(SystemExit) as exc:
-        main(["jog", "--commands", "X+ 1", "--speed", "0.3"])
+        main(["jog", "--commands", "X+ 1", "--mode", "sticky"])
     assert exc.value.code == 2
-    assert "0 < speed <= 0.25 m/s" in capsys.readouterr().err
+    assert "argument --mode: expected one of hold, latched, got 'sticky'" in capsys.readouterr().err
