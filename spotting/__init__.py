@@ -1,17 +1,17 @@
 """The spotting stage: features, the paper's MLP, the two-network spotter, filters, metrics, experiments."""
 
-from spotting.config import SpotterConfig
+from spotting.config import NonGestures, SpotterConfig, Trainer
 from spotting.errors import ModelFileError, SpottingError, TrainingDataError
 from spotting.experiments.uc2017_louo import LouoSettings, evaluate_louo
 from spotting.features import N_FEATURES, FeatureExtractor, Scaler
 from spotting.min_active import MinActiveFilter
 from spotting.mlp import MLP, sigmoid
-from spotting.spot import Spot
+from spotting.spot import Spot, Stage
 from spotting.spotter import Spotter
 from spotting.training.nongestures import NonGestureSet
 from spotting.training.pipeline import TrainingSummary, train_spotter
 from spotting.training.trainers import (
-    Adam,
+    BackpropMode,
     BackpropMomentum,
     IRpropPlus,
     TrainReport,
@@ -22,7 +22,7 @@ from spotting.training.training_set import TrainingSet, build_training_set
 __all__ = [
     "MLP",
     "N_FEATURES",
-    "Adam",
+    "BackpropMode",
     "BackpropMomentum",
     "FeatureExtractor",
     "IRpropPlus",
@@ -30,12 +30,15 @@ __all__ = [
     "MinActiveFilter",
     "ModelFileError",
     "NonGestureSet",
+    "NonGestures",
     "Scaler",
     "Spot",
     "Spotter",
     "SpotterConfig",
     "SpottingError",
+    "Stage",
     "TrainReport",
+    "Trainer",
     "TrainingDataError",
     "TrainingSet",
     "TrainingSummary",

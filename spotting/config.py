@@ -1,14 +1,79 @@
-"""``SpotterConfig``: every setting of a spotter and its training, with the ``paper`` and ``ours`` presets."""
+"""``SpotterConfig``: every setting of a spotter and its training, with the ``paper`` and ``ours``
+presets, and the vocabulary of two of its settings (:class:`Trainer`, :class:`NonGestures`)."""
 
 from __future__ import annotations
 
 import dataclasses
+import enum
 from dataclasses import dataclass
+from typing import Any
 
 from spotting.errors import SpottingError
 
-TRAINERS = ("backprop", "fast")
+
+class Trainer(enum.StrEnum):
+    """Which trainer fits both nets; the value is the word in configs, model files and the CLI."""
+
+    BACKPROP = "backprop"
+    """The paper's backpropagation with momentum (eqs. 2-9)."""
+    FAST = "fast"
+    """Full-batch iRprop+."""
+
+
+class NonGestures(enum.Flag):
+    """Where net 2's non-gesture classes come from; sources combine (``MINED | RANDOM``).
+
+    Written as the source words joined by ``+`` in definition order (``"none"``, ``"manual"``,
+    ``"mined"``, ``"random"``, ``"mined+random"``), see :meth:`parse` and :attr:`word`.
+    """
+
+    NONE = 0
+    """No net 2 (classes named non-gestures in the data are then net 1's negatives)."""
+    MANUAL = enum.auto()
+    """Picked transition samples, the paper's Test 3."""
+    MINED = enum.auto()
+    """Net 1's false accepts on the training movements, clustered."""
+    RANDOM = enum.auto()
+    """Random hand shapes away from every gesture, clustered."""
+
+    @classmethod
+    def parse(cls, value: NonGestures | str) -> NonGestures:
+        """The flag of ``value``: a :class:`NonGestures` or its word (``"mined+random"``).
+
+        Raises:
+            SpottingError: an unknown word.
+        """
+        if isinstance(value, cls):
+            return value
+        if not isinstance(value, str):
+            raise SpottingError(f"non-gesture mode must be a string, got {value!r}")
+        if value == "none":
+            return cls.NONE
+        out = cls.NONE
+        for part in value.split("+"):
+            member = cls.__members__.get(part.upper())
+            if member is None or member is cls.NONE or part != part.lower():
+                raise SpottingError(
+                    f"unknown non-gesture mode {value!r}; expected one of {', '.join(NONGESTURE_MODES)}"
+                    " (sources joined by '+')"
+                )
+            out |= member
+        return out
+
+    @property
+    def word(self) -> str:
+        """The mode as it is written in configs and model files (``"mined+random"``)."""
+        parts = [m.name.lower() for m in type(self) if m and m in self]
+        return "+".join(parts) or "none"
+
+    def __str__(self) -> str:
+        return self.word
+
+
+TRAINERS = tuple(t.value for t in Trainer)
+"""The trainer words."""
 NONGESTURE_MODES = ("none", "manual", "mined", "random", "mined+random")
+"""The non-gesture modes the presets and the CLI use (any ``+`` combination of sources parses)."""
 
 
 @dataclass(frozen=True)
@@ -18,16 +83,17 @@ class SpotterConfig:
     Attributes:
         n_lag: n in the feature vector [x(t), x(t−n)] (samples; 1 in Test 1, 3 in Tests 2–4).
         hidden: hidden units of both nets (44 in the paper).
-        trainer: ``"backprop"`` (the paper's, eqs. 2–9) or ``"fast"`` (full-batch iRprop+).
+        trainer: :attr:`Trainer.BACKPROP` (the paper's, eqs. 2–9) or :attr:`Trainer.FAST`
+            (full-batch iRprop+); its word is accepted too.
         epochs: training epochs (10 000 for backprop in the paper).
         alpha: backprop learning rate α.
         beta: backprop momentum β.
         accept_threshold: net 1 accepts a pattern when its highest output is at least this.
         reject_threshold: net 2 vetoes an accepted pattern when its highest output is at least this.
-        nongestures: how net 2's classes are obtained: ``"none"`` (no net 2), ``"manual"`` (picked
-            transition samples, the paper's Test 3), ``"mined"`` (net 1's false accepts on training
-            transitions, clustered), ``"random"`` (random hand shapes away from every gesture), or
-            ``"mined+random"``.
+        nongestures: how net 2's classes are obtained, a :class:`NonGestures` (or its word):
+            ``NONE`` (no net 2), ``MANUAL`` (picked transition samples, the paper's Test 3),
+            ``MINED`` (net 1's false accepts on training transitions, clustered), ``RANDOM``
+            (random hand shapes away from every gesture), or a combination (``MINED | RANDOM``).
         max_nongesture_classes: at most this many automatic non-gesture classes (k-means clusters).
         min_active_k: the minimum-active filter's k (samples a gesture must be decided before it is
             reported); 1 disables it.
@@ -47,13 +113,13 @@ class SpotterConfig:
 
     n_lag: int = 3
     hidden: int = 44
-    trainer: str = "backprop"
+    trainer: Trainer = Trainer.BACKPROP
     epochs: int = 10_000
     alpha: float = 0.1
     beta: float = 0.1
     accept_threshold: float = 0.5
     reject_threshold: float = 0.5
-    nongestures: str = "none"
+    nongestures: NonGestures = NonGestures.NONE
     max_nongesture_classes: int = 8
     min_active_k: int = 1
     release_m: int = 1
@@ -95,17 +161,22 @@ class SpotterConfig:
         number("reject_threshold", 0.0, 1.0)
         number("weight_decay", 0.0, 1e6)
         number("negative_edge", 0.0, 0.5)
-        if self.trainer not in TRAINERS:
+        # Words (from JSON, the CLI, overrides) become the enums; frozen, hence object.__setattr__.
+        try:
+            trainer = Trainer(self.trainer)
+        except ValueError:
             raise SpottingError(
                 f"SpotterConfig.trainer must be one of {', '.join(TRAINERS)}, got {self.trainer!r}"
-            )
-        if self.nongestures not in NONGESTURE_MODES:
-            raise SpottingError(
-                f"SpotterConfig.nongestures must be one of {', '.join(NONGESTURE_MODES)}, got {self.nongestures!r}"
-            )
+            ) from None
+        object.__setattr__(self, "trainer", trainer)
+        try:
+            nongestures = NonGestures.parse(self.nongestures)
+        except SpottingError as exc:
+            raise SpottingError(f"SpotterConfig.nongestures: {exc}") from None
+        object.__setattr__(self, "nongestures", nongestures)
 
     @classmethod
-    def paper(cls, n_lag: int = 3, **overrides) -> SpotterConfig:
+    def paper(cls, n_lag: int = 3, **overrides: Any) -> SpotterConfig:
         """The paper's spotter: backprop α = β = 0.1 for 10 000 epochs, no filter, no net 2.
 
         Test 3 adds the manual non-gestures: ``SpotterConfig.paper(nongestures="manual")``.
@@ -115,7 +186,7 @@ class SpotterConfig:
         return cls(n_lag=n_lag, **overrides)
 
     @classmethod
-    def ours(cls, n_lag: int = 3, **overrides) -> SpotterConfig:
+    def ours(cls, n_lag: int = 3, **overrides: Any) -> SpotterConfig:
         """Our spotter: iRprop+ (fast), mined + random non-gestures, the minimum-active filter.
 
         k = 8 samples (at most 105 ms added latency), m = 3: measured on the simulated glove (user
@@ -124,11 +195,11 @@ class SpotterConfig:
         0/15/64/125 ms; m = 3 instead of 1 cut spurious switches from 33 to 5 at k = 4 (README,
         "Training and evaluating").
         """
-        base = dict(
+        base: dict[str, Any] = dict(
             n_lag=n_lag,
-            trainer="fast",
+            trainer=Trainer.FAST,
             epochs=400,
-            nongestures="mined+random",
+            nongestures=NonGestures.MINED | NonGestures.RANDOM,
             min_active_k=8,
             release_m=3,
             patterns_per_hold=10,
@@ -138,14 +209,24 @@ class SpotterConfig:
         base.update(overrides)
         return cls(**base)
 
-    def replace(self, **changes) -> SpotterConfig:
+    def replace(self, **changes: Any) -> SpotterConfig:
+        """A copy with ``changes`` applied (enum fields accept their words)."""
         return dataclasses.replace(self, **changes)
 
-    def to_dict(self) -> dict:
-        return dataclasses.asdict(self)
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready fields; the enums as their words (``"fast"``, ``"mined+random"``)."""
+        d = dataclasses.asdict(self)
+        d["trainer"] = self.trainer.value
+        d["nongestures"] = self.nongestures.word
+        return d
 
     @classmethod
-    def from_dict(cls, d: dict, *, where: str = "config") -> SpotterConfig:
+    def from_dict(cls, d: object, *, where: str = "config") -> SpotterConfig:
+        """The config of a :meth:`to_dict` object (e.g. a model file header).
+
+        Raises:
+            SpottingError: not an object, an unknown field or an invalid value.
+        """
         if not isinstance(d, dict):
             raise SpottingError(f"{where}: expected a JSON object, got {type(d).__name__}")
         known = {f.name for f in dataclasses.fields(cls)}

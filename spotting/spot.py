@@ -1,10 +1,27 @@
-"""``Spot``: the spotter's decision for one glove sample."""
+"""``Spot``: the spotter's decision for one glove sample, and :class:`Stage`, which stage held it
+back."""
 
 from __future__ import annotations
 
+import enum
 from dataclasses import dataclass, field
 
 import numpy as np
+
+
+class Stage(enum.StrEnum):
+    """A stage of the spotter that can turn a sample's decision into "nothing" or hold it back.
+
+    A ``StrEnum``: each member equals its word (``Stage.NET2 == "net2"``), which is what recordings
+    and reports write.
+    """
+
+    NET1 = "net1"
+    """No output of net 1 passed the accept threshold (or the feature window is still filling)."""
+    NET2 = "net2"
+    """Net 2 recognised a non-gesture."""
+    FILTER = "filter"
+    """The nets accepted a gesture but the minimum-active filter reports something else."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -23,10 +40,9 @@ class Spot:
             window fills (the first ``n_lag`` samples after a reset).
         net2: (K2,) net 2 outputs in ``Spotter.nongesture_classes`` order, or ``None`` when there is
             no net 2 or it was not consulted (net 1 accepted nothing).
-        rejected_by: which stage turned this sample's decision into "nothing" or held it back:
-            ``"net1"`` (no output passed the accept threshold), ``"net2"`` (a non-gesture was
-            recognised), ``"filter"`` (the nets accepted ``candidate`` but the filter reports
-            something else, waiting for it to be active long enough), or ``None``.
+        rejected_by: the :class:`Stage` that turned this sample's decision into "nothing" or held
+            it back (``FILTER``: the nets accepted ``candidate``, the filter waits for it to be
+            active long enough), or ``None``.
     """
 
     t: float
@@ -35,7 +51,7 @@ class Spot:
     candidate: str | None
     net1: np.ndarray = field(repr=False)
     net2: np.ndarray | None = field(default=None, repr=False)
-    rejected_by: str | None = None
+    rejected_by: Stage | None = None
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Spot):

@@ -31,7 +31,7 @@ from spotting.errors import ModelFileError, SpottingError
 from spotting.features import FeatureExtractor, Scaler
 from spotting.min_active import MinActiveFilter
 from spotting.mlp import MLP
-from spotting.spot import Spot
+from spotting.spot import Spot, Stage
 
 MODEL_FORMAT = "glove-teleop-spotter"
 MODEL_VERSION = 1
@@ -115,7 +115,7 @@ class Spotter:
         if f is None:
             y1 = self._zeros1
             candidate = decision = None
-            rejected = "net1"
+            rejected: Stage | None = Stage.NET1
         else:
             z = np.subtract(f, self._offset, out=self._z)
             z *= self._gain
@@ -127,13 +127,13 @@ class Spotter:
                 if self.net2 is not None:
                     y2 = self.net2.forward_one(z).copy()
                     if y2.max() >= self._rej:
-                        decision, rejected = None, "net2"
+                        decision, rejected = None, Stage.NET2
             else:
                 candidate = decision = None
-                rejected = "net1"
+                rejected = Stage.NET1
         gesture = self._filter.update(decision)
         if decision is not None and gesture != decision:
-            rejected = "filter"
+            rejected = Stage.FILTER
         fresh = gesture is not None and gesture != self._last
         self._last = gesture
         return Spot(t, gesture, fresh, candidate, y1.copy(), y2, rejected)

@@ -32,7 +32,7 @@ import numpy as np
 
 from glove.calibration import RAW_MAX, RAW_MIN, Calibration
 from glove.errors import DatasetError
-from glove.io.recording import Phase, Recording
+from glove.io.recording import META_NONGESTURE_CLASSES, Phase, Recording
 from glove.layout import N_SENSORS, RANGE_HI_DEG, RANGE_LO_DEG, SAMPLE_PERIOD_S
 
 logger = logging.getLogger(__name__)
@@ -246,7 +246,7 @@ def to_recording(data: UC2017Data) -> Recording:
             "dataset": "UC2017 SG24",
             "file": str(data.path),
             "gesture_classes": [str(c) for c in GESTURE_CLASSES],
-            "non_gesture_classes": [str(c) for c in NON_GESTURE_CLASSES],
+            META_NONGESTURE_CLASSES: [str(c) for c in NON_GESTURE_CLASSES],
             "calibrations": {str(u): c.to_dict() for u, c in data.calibrations.items()},
             "calibration_method": f"per user: raw p{LOW_PERCENTILE:g}-p{HIGH_PERCENTILE:g} -> layout range",
             "zeros_clipped": data.zeros_clipped,

@@ -41,6 +41,7 @@ from glove.sample import GloveSample
 FORMAT_NAME = "glove-teleop-recording"
 FORMAT_VERSION = 1
 NO_LABEL = -1
+META_NONGESTURE_CLASSES = "nongesture_classes"  # meta key: labelled classes that are non-gestures
 
 
 class Phase(enum.IntEnum):

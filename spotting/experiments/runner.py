@@ -51,6 +51,7 @@ import numpy as np
 
 from glove.io.recording import Recording
 from spotting.blas_threads import blas_threads
+from spotting.config import NonGestures
 from spotting.errors import SpottingError
 from spotting.evaluation.metrics import StreamMetrics, stream_metrics
 from spotting.experiments.paper_values import PAPER_TESTS, PaperTest
@@ -61,7 +62,7 @@ MANUAL_TRANSITION_REPS = 5
 """Times the user performs G5, G6, G7 in a row, for Test 3's manual non-gesture picks."""
 
 OURS_OVERRIDES: dict[str, object] = {
-    "nongestures": "random",
+    "nongestures": NonGestures.RANDOM,
     "patterns_per_hold": 3,
     "negatives_per_transition": 1,
     "accept_threshold": 0.3,
@@ -106,7 +107,7 @@ class TestSpec:
     number: int
     gesture_set: str
     n_lag: int
-    paper_nongestures: str
+    paper_nongestures: NonGestures
     description: str
 
     @property
@@ -115,10 +116,10 @@ class TestSpec:
 
 
 TESTS: dict[int, TestSpec] = {
-    1: TestSpec(1, "paper", 1, "none", "10 gestures, n=1"),
-    2: TestSpec(2, "paper", 3, "none", "10 gestures, n=3"),
-    3: TestSpec(3, "paper", 3, "manual", "10 gestures, n=3, manual non-gestures"),
-    4: TestSpec(4, "test4", 3, "none", "30 gestures, n=3"),
+    1: TestSpec(1, "paper", 1, NonGestures.NONE, "10 gestures, n=1"),
+    2: TestSpec(2, "paper", 3, NonGestures.NONE, "10 gestures, n=3"),
+    3: TestSpec(3, "paper", 3, NonGestures.MANUAL, "10 gestures, n=3, manual non-gestures"),
+    4: TestSpec(4, "test4", 3, NonGestures.NONE, "30 gestures, n=3"),
 }
 
 
@@ -427,7 +428,7 @@ def training_recordings(ud: UserData, cfg) -> list[Recording]:
     ``cfg``
     asks for manual non-gestures."""
     out = [ud.train]
-    if cfg.nongestures == "manual":
+    if NonGestures.MANUAL in cfg.nongestures:
         if ud.transitions is None:
             raise SpottingError(
                 "manual non-gestures need the G5-G6-G7 transitions session (10-gesture tests)"

@@ -17,11 +17,12 @@
 from __future__ import annotations
 
 import logging
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from glove.io.recording import META_NONGESTURE_CLASSES
 from glove.layout import N_SENSORS, RANGE_HI_DEG, RANGE_LO_DEG
 from spotting.errors import TrainingDataError
 from spotting.features import Scaler
@@ -35,6 +36,24 @@ PAPER_PICKS: tuple[tuple[str, str, tuple[float, ...]], ...] = (
     ("G6", "G7", (0.5,)),
 )
 """The paper's Test 3 non-gestures: (from gesture, to gesture, fractions of the transition)."""
+
+_LEGACY_META_NONGESTURE_CLASSES = "non_gesture_classes"
+"""How :func:`glove.datasets.uc2017.to_recording` spelled the key before; still read."""
+
+
+def named_nongesture_classes(meta: Mapping[str, object]) -> tuple[str, ...]:
+    """The classes a recording's ``meta`` names as non-gestures (key
+    :data:`glove.io.recording.META_NONGESTURE_CLASSES`, or its older spelling
+    ``non_gesture_classes``), in order, without repeats."""
+    names: list[str] = []
+    for key in (META_NONGESTURE_CLASSES, _LEGACY_META_NONGESTURE_CLASSES):
+        value = meta.get(key) or ()
+        if isinstance(value, str) or not isinstance(value, Sequence):
+            raise TrainingDataError(
+                f"meta[{key!r}] must be a list of class names, got {type(value).__name__}"
+            )
+        names += [str(c) for c in value if str(c) not in names]
+    return tuple(names)
 
 
 @dataclass(frozen=True, eq=False)

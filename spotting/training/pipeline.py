@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from glove.io.recording import Recording
-from spotting.config import SpotterConfig
+from spotting.config import NonGestures, SpotterConfig, Trainer
 from spotting.errors import TrainingDataError
 from spotting.features import Scaler
 from spotting.mlp import MLP
@@ -44,6 +44,7 @@ from spotting.training.nongestures import (
     NonGestureSet,
     manual_nongestures,
     mined_nongestures,
+    named_nongesture_classes,
     random_nongestures,
 )
 from spotting.training.trainers import BackpropMomentum, IRpropPlus, TrainReport
@@ -97,7 +98,7 @@ class TrainingSummary:
 
 def make_trainer(config: SpotterConfig, progress: Callable[[int, int, float], None] | None = None):
     """The trainer ``config`` asks for: the paper's backprop or iRprop+ (``"fast"``)."""
-    if config.trainer == "backprop":
+    if config.trainer is Trainer.BACKPROP:
         return BackpropMomentum(config.alpha, config.beta, config.epochs, progress=progress)
     return IRpropPlus(config.epochs, weight_decay=config.weight_decay, progress=progress)
 
@@ -193,10 +194,7 @@ def train_spotter(
     ts = build_training_set(recordings, config.n_lag)
     ng_named = set(nongesture_classes)
     for r in recordings:
-        ng_named |= set(r.meta.get("nongesture_classes", ()) or ())
-        ng_named |= set(
-            r.meta.get("non_gesture_classes", ()) or ()
-        )  # the spelling of glove.datasets.uc2017
+        ng_named |= set(named_nongesture_classes(r.meta))
     held = []
     for run in ts.hold_runs():
         if run.label not in held and run.rows.size:
@@ -247,11 +245,11 @@ def train_spotter(
     scaler = Scaler.fit(np.concatenate([x_pos, ts.features[neg_rows_a]]))
     mode = config.nongestures
     pre: list[NonGestureSet] = []
-    if mode != "none":
+    if mode:
         pre.append(named)
-    if mode == "manual":
+    if NonGestures.MANUAL in mode:
         pre.append(manual_nongestures(ts, manual_picks, r_man))
-    if "random" in mode:
+    if NonGestures.RANDOM in mode:
         # at most twice as many shapes as gesture patterns: more would swamp both nets (each sees
         # them, as positives or as all-zero negatives, against the gestures)
         n_shapes = min(config.random_shapes, 2 * int(y_pos.size))
@@ -264,18 +262,18 @@ def train_spotter(
         [
             ts.features[neg_rows_a],
             ng_pre.features,
-            named.features if mode == "none" else named.features[:0],
+            named.features if not mode else named.features[:0],
         ]
     )
     x1 = scaler.transform(np.concatenate([x_pos, x_neg]))
     y1 = np.concatenate([y_pos, np.full(x_neg.shape[0], -1)])
     net1, rep1 = _train("net1", x1, y1, len(classes), config, r_init1, progress)
     x_other_neg = np.concatenate(  # the negatives that are not movement samples
-        [ng_pre.features, named.features if mode == "none" else named.features[:0]]
+        [ng_pre.features, named.features if not mode else named.features[:0]]
     )
 
     sets = [ng_pre]
-    if "mined" in mode:
+    if NonGestures.MINED in mode:
         runs = ts.movement_runs()
         mv = np.concatenate([r.rows for r in runs]) if runs else np.zeros(0, np.int64)
         if mv.size:
@@ -323,12 +321,12 @@ def train_spotter(
 
     net2 = rep2 = None
     n2 = 0
-    if mode != "none" and len(ng):
+    if mode and len(ng):
         x2 = scaler.transform(np.concatenate([ng.features, x_pos]))
         y2 = np.concatenate([ng.labels, np.full(x_pos.shape[0], -1)])
         net2, rep2 = _train("net2", x2, y2, len(ng.class_names), config, r_init2, progress)
         n2 = x2.shape[0]
-    elif mode != "none":
+    elif mode:
         notes += ("no non-gesture patterns: the spotter has no net 2",)
     summary = TrainingSummary(
         gesture_classes=classes,

@@ -15,12 +15,13 @@ with Ē = E/N, the eq. 1 loss averaged over the N patterns. Why: (1) the paper t
 set; (2) averaging rather than summing keeps α = 0.1 meaningful whatever N is (with the summed
 gradient the step grows with the data and diverges for a few thousand patterns); (3) it vectorises,
 so 10 000 iterations take seconds, not the minutes of 10 000 × N per-pattern updates. The
-per-pattern (online) reading is available as ``BackpropMomentum(mode="online")`` for comparison; it
-applies eqs. 7–9 after every pattern in a shuffled order, each epoch.
+per-pattern (online) reading is available as ``BackpropMomentum(mode=BackpropMode.ONLINE)`` for
+comparison; it applies eqs. 7–9 after every pattern in a shuffled order, each epoch.
 """
 
 from __future__ import annotations
 
+import enum
 import logging
 import time
 from collections.abc import Callable
@@ -38,12 +39,21 @@ ProgressFn = Callable[[int, int, float], None]
 """``progress(epoch, epochs, mean_loss)``, called now and then during training."""
 
 
+class BackpropMode(enum.StrEnum):
+    """How :class:`BackpropMomentum` presents the patterns (the module docstring says why)."""
+
+    BATCH = "batch"
+    """One update per epoch with the mean gradient over all patterns."""
+    ONLINE = "online"
+    """One update per pattern, in a shuffled order every epoch."""
+
+
 @dataclass(frozen=True, eq=False)
 class TrainReport:
     """What a trainer did.
 
     Attributes:
-        trainer: the trainer's name (``"backprop"``, ``"irprop+"``, ``"adam"``).
+        trainer: the trainer's name (``"backprop"`` or ``"irprop+"``).
         epochs: epochs actually run (fewer than asked when ``target_loss`` was reached).
         loss_curve: (epochs,) mean eq.-1 loss E/N at the start of each epoch.
         final_loss: mean eq.-1 loss E/N after the last update.
@@ -172,8 +182,9 @@ class BackpropMomentum(_Trainer):
         alpha: learning rate α (paper: 0.1).
         beta: momentum β (paper: 0.1).
         epochs: iterations (paper: 10 000); see the module docstring for how they are read.
-        mode: ``"batch"`` (default, one update per epoch with the mean gradient) or ``"online"``
-            (one update per pattern, shuffled every epoch with ``rng``).
+        mode: :attr:`BackpropMode.BATCH` (default, one update per epoch with the mean gradient) or
+            :attr:`BackpropMode.ONLINE` (one update per pattern, shuffled every epoch with
+            ``rng``); the words ``"batch"``/``"online"`` are accepted too.
         target_loss: stop early once the mean loss E/N is at or below this.
         progress: optional ``progress(epoch, epochs, mean_loss)``.
     """
@@ -186,7 +197,7 @@ class BackpropMomentum(_Trainer):
         beta: float = 0.1,
         epochs: int = 10_000,
         *,
-        mode: str = "batch",
+        mode: BackpropMode | str = BackpropMode.BATCH,
         target_loss: float | None = None,
         progress: ProgressFn | None = None,
     ):
@@ -195,9 +206,10 @@ class BackpropMomentum(_Trainer):
         self.beta = _positive("backprop beta", beta, allow_zero=True)
         if self.beta >= 1:
             raise SpottingError(f"backprop beta (momentum) must be < 1, got {beta!r}")
-        if mode not in ("batch", "online"):
-            raise SpottingError(f"backprop mode must be 'batch' or 'online', got {mode!r}")
-        self.mode = mode
+        try:
+            self.mode = BackpropMode(mode)
+        except ValueError:
+            raise SpottingError(f"backprop mode must be 'batch' or 'online', got {mode!r}") from None
 
     def _fit(self, mlp: MLP, x: np.ndarray, t: np.ndarray, rng: np.random.Generator) -> TrainReport:
         n = x.shape[0]
@@ -206,7 +218,7 @@ class BackpropMomentum(_Trainer):
         curve: list[float] = []
         reached = False
         for epoch in range(1, self.epochs + 1):
-            if self.mode == "batch":
+            if self.mode is BackpropMode.BATCH:
                 loss, g = mlp.loss_and_gradient(x, t)
                 dw *= self.beta
                 dw -= (self.alpha / n) * g
@@ -286,50 +298,6 @@ class IRpropPlus(_Trainer):
             g[down] = 0.0
             mlp.params += dw
             g_prev, dw_prev, loss_prev = g, dw, obj
-        return self._report(mlp, x, t, curve, t0, reached)
-
-
-class Adam(_Trainer):
-    """Full-batch Adam (Kingma & Ba 2015) on the mean eq.-1 loss."""
-
-    name = "adam"
-
-    def __init__(
-        self,
-        epochs: int = 1000,
-        *,
-        lr: float = 0.01,
-        beta1: float = 0.9,
-        beta2: float = 0.999,
-        eps: float = 1e-8,
-        weight_decay: float = 0.0,
-        target_loss: float | None = None,
-        progress: ProgressFn | None = None,
-    ):
-        super().__init__(epochs, target_loss, progress, weight_decay)
-        self.lr = _positive("adam lr", lr)
-        self.beta1, self.beta2, self.eps = float(beta1), float(beta2), _positive("adam eps", eps)
-        if not (0 <= self.beta1 < 1 and 0 <= self.beta2 < 1):
-            raise SpottingError(f"adam betas must be in [0, 1), got {beta1!r}, {beta2!r}")
-
-    def _fit(self, mlp: MLP, x: np.ndarray, t: np.ndarray, rng: np.random.Generator) -> TrainReport:
-        t0 = time.perf_counter()
-        m = np.zeros(mlp.n_params)
-        v = np.zeros(mlp.n_params)
-        curve: list[float] = []
-        reached = False
-        for epoch in range(1, self.epochs + 1):
-            loss, _, g = self._objective(mlp, x, t)
-            curve.append(loss)
-            self._tick(epoch, loss)
-            if self.target_loss is not None and loss <= self.target_loss:
-                reached = True
-                break
-            m = self.beta1 * m + (1 - self.beta1) * g
-            v = self.beta2 * v + (1 - self.beta2) * g * g
-            mh = m / (1 - self.beta1**epoch)
-            vh = v / (1 - self.beta2**epoch)
-            mlp.params -= self.lr * mh / (np.sqrt(vh) + self.eps)
         return self._report(mlp, x, t, curve, t0, reached)
 
 

@@ -85,6 +85,7 @@ def _run_model(args: argparse.Namespace) -> int:
     from spotting.evaluation.metrics import StreamMetrics, static_metrics, stream_metrics
     from spotting.features import FeatureExtractor
     from spotting.spotter import Spotter
+    from spotting.training.nongestures import named_nongesture_classes
     from teleop.cli.train import load_recordings
 
     spotter = Spotter.load(args.model)
@@ -98,7 +99,7 @@ def _run_model(args: argparse.Namespace) -> int:
             feats, _ = FeatureExtractor(0).batch(rec.angles)  # no time axis: x(t-n) := x(t)
             pred = spotter.decide(feats)
             truth = [rec.label_of(i) for i in range(len(rec))]
-            ng = rec.meta.get("non_gesture_classes") or rec.meta.get("nongesture_classes") or ()
+            ng = named_nongesture_classes(rec.meta)
             m = static_metrics(truth, pred, nongesture_classes=ng)
             per_file[str(path)] = {"kind": "snapshots", **m.to_dict()}
             print(f"{path}: {len(rec)} snapshots, accuracy {m.to_dict().get('accuracy')}")

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from spotting.config import NonGestures, Trainer
 from spotting.errors import SpottingError
 from spotting.experiments import runner as experiments
 from spotting.experiments.paper_values import PAPER_TESTS
@@ -13,7 +14,12 @@ from spotting.experiments.runner import TESTS, ExperimentSettings, run_experimen
 
 def test_the_four_tests_follow_the_paper():
     assert [TESTS[i].n_lag for i in (1, 2, 3, 4)] == [1, 3, 3, 3]
-    assert [TESTS[i].paper_nongestures for i in (1, 2, 3, 4)] == ["none", "none", "manual", "none"]
+    assert [TESTS[i].paper_nongestures for i in (1, 2, 3, 4)] == [
+        NonGestures.NONE,
+        NonGestures.NONE,
+        NonGestures.MANUAL,
+        NonGestures.NONE,
+    ]
     assert len(experiments.gestures_of(TESTS[1].gesture_set)) == 10
     assert experiments.gestures_of(TESTS[4].gesture_set) == tuple(f"G{i}" for i in range(1, 31))
     with pytest.raises(SpottingError, match="unknown gesture set 'x'; expected 'paper' or 'test4'"):
@@ -34,16 +40,17 @@ def test_paper_values_hold_the_reported_means_and_no_invented_rows():
 
 def test_paper_and_ours_configurations():
     cfg = experiments.spotter_config(TESTS[3], "paper", seed=5)
-    assert (cfg.trainer, cfg.epochs, cfg.alpha, cfg.beta) == ("backprop", 10_000, 0.1, 0.1)
+    assert (cfg.trainer, cfg.epochs, cfg.alpha, cfg.beta) == (Trainer.BACKPROP, 10_000, 0.1, 0.1)
     assert (
-        cfg.nongestures == "manual" and cfg.n_lag == 3 and cfg.min_active_k == 1 and cfg.seed == 5
+        cfg.nongestures is NonGestures.MANUAL and cfg.n_lag == 3 and cfg.min_active_k == 1 and cfg.seed == 5
     )
     assert experiments.spotter_config(TESTS[1], "paper").n_lag == 1
     ours = experiments.spotter_config(TESTS[1], "ours")
     assert (
-        ours.trainer == "fast"
+        ours.trainer is Trainer.FAST
         and ours.min_active_k > 1
-        and ours.nongestures in ("random", "mined", "mined+random")
+        and ours.nongestures & (NonGestures.MINED | NonGestures.RANDOM)
+        and not ours.nongestures & NonGestures.MANUAL
     )
     assert ours.n_lag == 1
     with pytest.raises(

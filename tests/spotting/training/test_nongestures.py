@@ -8,7 +8,13 @@ import pytest
 from spotting.errors import SpottingError, TrainingDataError
 from spotting.features import Scaler
 from spotting.training.kmeans import kmeans
-from spotting.training.nongestures import manual_nongestures, mined_nongestures, random_nongestures
+from glove.io.recording import META_NONGESTURE_CLASSES
+from spotting.training.nongestures import (
+    manual_nongestures,
+    mined_nongestures,
+    named_nongesture_classes,
+    random_nongestures,
+)
 from spotting.training.training_set import build_training_set
 from tests.support import synth as _synth
 
@@ -82,3 +88,14 @@ def test_kmeans_recovers_separated_clusters_and_validates():
     assert c1.shape == (1, 2) and np.all(l1 == 0)
     with pytest.raises(SpottingError, match="kmeans: k must be a positive integer, got 0"):
         kmeans(x, 0, np.random.default_rng(0))
+
+
+def test_named_nongesture_classes_reads_the_key_and_its_older_spelling():
+    assert META_NONGESTURE_CLASSES == "nongesture_classes"
+    assert named_nongesture_classes({}) == ()
+    assert named_nongesture_classes({"nongesture_classes": ["G7", "G8"]}) == ("G7", "G8")
+    # glove.datasets.uc2017 wrote "non_gesture_classes" before the key had one constant
+    both = {"nongesture_classes": ["G7"], "non_gesture_classes": ["G7", "23"]}
+    assert named_nongesture_classes(both) == ("G7", "23")
+    with pytest.raises(TrainingDataError, match="meta\\['nongesture_classes'\\] must be a list"):
+        named_nongesture_classes({"nongesture_classes": "G7"})

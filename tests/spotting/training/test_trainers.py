@@ -7,7 +7,7 @@ import pytest
 
 from spotting.errors import SpottingError, TrainingDataError
 from spotting.mlp import MLP
-from spotting.training.trainers import Adam, BackpropMomentum, IRpropPlus
+from spotting.training.trainers import BackpropMode, BackpropMomentum, IRpropPlus
 
 
 def _problem(seed=0, k=5, per=12):
@@ -41,7 +41,7 @@ def test_online_backprop_updates_after_every_pattern():
     x, t = x[:6], t[:6]
     net = MLP(2, np.random.default_rng(1))
     ref = net.copy()
-    BackpropMomentum(epochs=1, mode="online").fit(net, x, t, np.random.default_rng(5))
+    BackpropMomentum(epochs=1, mode=BackpropMode.ONLINE).fit(net, x, t, np.random.default_rng(5))
     dw = np.zeros(ref.n_params)
     for p in np.random.default_rng(5).permutation(6):
         _, g = ref.loss_and_gradient(x[p : p + 1], t[p : p + 1])
@@ -60,10 +60,8 @@ def test_backprop_loss_decreases_and_report_is_complete():
     assert rep.n_patterns == x.shape[0] and rep.seconds > 0
 
 
-@pytest.mark.parametrize(
-    "fast", [IRpropPlus(epochs=300), Adam(epochs=600)], ids=["irprop+", "adam"]
-)
-def test_fast_trainer_reaches_the_paper_trainers_10000_epoch_loss_sooner(fast):
+def test_fast_trainer_reaches_the_paper_trainers_10000_epoch_loss_sooner():
+    fast = IRpropPlus(epochs=300)
     x, t = _problem(seed=4)
     slow = BackpropMomentum(epochs=10_000).fit(
         MLP(5, np.random.default_rng(3)), x, t, np.random.default_rng(0)
@@ -86,6 +84,7 @@ def test_trainer_input_errors_are_named():
         BackpropMomentum(epochs=0)
     with pytest.raises(SpottingError, match="backprop mode must be 'batch' or 'online'"):
         BackpropMomentum(mode="stochastic")
+    assert BackpropMomentum(mode="online").mode is BackpropMode.ONLINE
 
 
 def test_compare_trainers_starts_both_from_the_same_weights_and_stops_fast_at_backprops_loss():
