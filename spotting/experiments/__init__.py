@@ -1,6 +1,44 @@
 """The paper's experiments (Tests 1-4, Tables II-III) and the UC2017 leave-one-user-out protocol."""
 
-from spotting.experiments.runner import ExperimentSettings, TestResult, run_experiments
+from spotting.experiments.calibration import CALIBRATED_SIM_OVERRIDES, calibrated_sim
+from spotting.experiments.paper_tests import (
+    CONFIG_NAMES,
+    OURS_OVERRIDES,
+    TESTS,
+    TestSpec,
+    gestures_of,
+    spotter_config,
+)
+from spotting.experiments.paper_values import PAPER_TESTS, PaperTest
+from spotting.experiments.results import ConfigResult, TestResult
+from spotting.experiments.runner import run_experiments, run_user
+from spotting.experiments.settings import ExperimentSettings
+from spotting.experiments.tables import format_table_ii, format_table_iii, results_to_json
 from spotting.experiments.uc2017_louo import LouoSettings, evaluate_louo
+from spotting.experiments.user_data import UserData, make_user_data, training_recordings
 
-__all__ = ["ExperimentSettings", "LouoSettings", "TestResult", "evaluate_louo", "run_experiments"]
+__all__ = [
+    "CALIBRATED_SIM_OVERRIDES",
+    "CONFIG_NAMES",
+    "OURS_OVERRIDES",
+    "PAPER_TESTS",
+    "TESTS",
+    "ConfigResult",
+    "ExperimentSettings",
+    "LouoSettings",
+    "PaperTest",
+    "TestResult",
+    "TestSpec",
+    "UserData",
+    "calibrated_sim",
+    "evaluate_louo",
+    "format_table_ii",
+    "format_table_iii",
+    "gestures_of",
+    "make_user_data",
+    "results_to_json",
+    "run_experiments",
+    "run_user",
+    "spotter_config",
+    "training_recordings",
+]

@@ -132,7 +132,7 @@ def _sim_overrides(items: list[str], flag: str = "--sim") -> dict[str, object]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from spotting.experiments import runner as experiments
+    from spotting import experiments
 
     if args.json is not None and not args.json.parent.exists():
         raise UsageError(f"--json {args.json}: folder {args.json.parent} does not exist")

@@ -167,7 +167,7 @@ def test_a_spotter_override_changes_only_the_configuration_it_names(tmp_path, ca
         ["ours", "accept_threshold", 0.9],
     ]
     assert doc["tests"]["2"]["paper"]["spotter_config"]["epochs"] == 7  # the run really used it
-    from spotting.experiments import runner as experiments
+    from spotting.experiments import paper_tests as experiments
 
     spec = experiments.TESTS[2]
     overrides = [("paper", "epochs", 7), ("ours", "accept_threshold", 0.9)]

@@ -1,75 +1,16 @@
-"""Tests of spotting/experiments/runner.py and spotting/experiments/paper_values.py: the protocol of Tests 1–4."""
+"""Tests of spotting/experiments/runner.py and tables.py: the jobs, the worker pool, the tables."""
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
-from spotting.config import NonGestures, Trainer
 from spotting.errors import SpottingError
-from spotting.experiments import runner as experiments
 from spotting.experiments.paper_values import PAPER_TESTS
-from spotting.experiments.runner import TESTS, ExperimentSettings, run_experiments
+from spotting.experiments.runner import run_experiments
+from spotting.experiments.settings import ExperimentSettings
+from spotting.experiments.tables import format_table_ii, format_table_iii, results_to_json
 
-
-def test_the_four_tests_follow_the_paper():
-    assert [TESTS[i].n_lag for i in (1, 2, 3, 4)] == [1, 3, 3, 3]
-    assert [TESTS[i].paper_nongestures for i in (1, 2, 3, 4)] == [
-        NonGestures.NONE,
-        NonGestures.NONE,
-        NonGestures.MANUAL,
-        NonGestures.NONE,
-    ]
-    assert len(experiments.gestures_of(TESTS[1].gesture_set)) == 10
-    assert experiments.gestures_of(TESTS[4].gesture_set) == tuple(f"G{i}" for i in range(1, 31))
-    with pytest.raises(SpottingError, match="unknown gesture set 'x'; expected 'paper' or 'test4'"):
-        experiments.gestures_of("x")
-
-
-def test_paper_values_hold_the_reported_means_and_no_invented_rows():
-    assert {n: t.mean_rr_pct for n, t in PAPER_TESTS.items()} == {
-        1: 98.4,
-        2: 99.3,
-        3: 99.8,
-        4: 96.3,
-    }
-    d = PAPER_TESTS[1].to_dict(("G1", "G2"))
-    assert d["mean_rr"] == 98.4 and d["per_gesture"] == {"G1": None, "G2": None}
-    assert "Neto" in d["source"]
-
-
-def test_paper_and_ours_configurations():
-    cfg = experiments.spotter_config(TESTS[3], "paper", seed=5)
-    assert (cfg.trainer, cfg.epochs, cfg.alpha, cfg.beta) == (Trainer.BACKPROP, 10_000, 0.1, 0.1)
-    assert (
-        cfg.nongestures is NonGestures.MANUAL and cfg.n_lag == 3 and cfg.min_active_k == 1 and cfg.seed == 5
-    )
-    assert experiments.spotter_config(TESTS[1], "paper").n_lag == 1
-    ours = experiments.spotter_config(TESTS[1], "ours")
-    assert (
-        ours.trainer is Trainer.FAST
-        and ours.min_active_k > 1
-        and ours.nongestures & (NonGestures.MINED | NonGestures.RANDOM)
-        and not ours.nongestures & NonGestures.MANUAL
-    )
-    assert ours.n_lag == 1
-    with pytest.raises(
-        SpottingError, match="unknown configuration 'mine'; expected one of paper, ours"
-    ):
-        experiments.spotter_config(TESTS[1], "mine")
-
-
-@pytest.mark.parametrize(
-    "kwargs, message",
-    [
-        ({"reps": 0}, "reps must be a positive integer, got 0"),
-        ({"users": True}, "users must be a positive integer, got True"),
-        ({"seed": -1}, "seed must be a non-negative integer, got -1"),
-    ],
-)
-def test_settings_are_validated(kwargs, message):
-    with pytest.raises(SpottingError, match=message):
-        ExperimentSettings(**kwargs)
+TINY = ExperimentSettings(reps=2, users=2, train_reps=3, seed=3)
 
 
 def test_run_experiments_rejects_unknown_tests_and_configs():
@@ -77,29 +18,6 @@ def test_run_experiments_rejects_unknown_tests_and_configs():
         run_experiments([5])
     with pytest.raises(SpottingError, match=r"unknown configuration\(s\) \['x'\]"):
         run_experiments([1], configs=["x"])
-
-
-def test_calibrated_sim_names_valid_fields_on_a_typo():
-    with pytest.raises(SpottingError, match="unknown SimConfig field.*valid fields:"):
-        experiments.calibrated_sim(not_a_field=1.0)
-
-
-TINY = ExperimentSettings(reps=2, users=2, train_reps=3, seed=3)
-
-
-def test_user_data_is_deterministic_and_shared_by_tests_1_to_3():
-    a = experiments.make_user_data("paper", TINY)
-    b = experiments.make_user_data("paper", TINY)
-    assert len(a) == 2
-    for x, y in zip(a, b, strict=True):
-        assert np.array_equal(x.train.angles, y.train.angles) and np.array_equal(
-            x.test.angles, y.test.angles
-        )
-    assert not np.array_equal(a[0].test.angles[:50], a[1].test.angles[:50])  # two different users
-    # The test stream is the paper's sequence: 10 gestures x reps holds, G8 first.
-    m = experiments.stream_metrics(a[0].test, [None] * len(a[0].test))
-    assert m.occurrences == 10 * TINY.reps and m.holds[0].gesture == "G8"
-    assert a[0].train.meta.get("demonstration_time_s", 0) > 0
 
 
 def test_a_tiny_run_scores_every_gesture_and_formats_both_tables():
@@ -113,15 +31,15 @@ def test_a_tiny_run_scores_every_gesture_and_formats_both_tables():
         assert set(m.per_gesture) == {f"G{i}" for i in range(1, 11)}
         assert r.results[c].computational_time_s > 0 and r.results[c].training_time_s > 0
         assert len(r.results[c].per_user) == TINY.users
-    t2 = experiments.format_table_ii(res)
-    t3 = experiments.format_table_iii(res)
+    t2 = format_table_ii(res)
+    t3 = format_table_iii(res)
     assert "Table II" in t2 and "10 gestures, n=1" in t2
     lines = t3.splitlines()
     assert any(line.startswith("G6 ") for line in lines) and any(
         line.startswith("mean") for line in lines
     )
     assert "98.4" in t3 and "–" in t3  # the reported mean, and unknown per-gesture values as dashes
-    doc = experiments.results_to_json(res, TINY)
+    doc = results_to_json(res, TINY)
     assert doc["tests"]["1"]["paper"]["mean_rr"] == pytest.approx(
         r.results["paper"].metrics.mean_rr_pct
     )

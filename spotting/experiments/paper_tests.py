@@ -1,0 +1,118 @@
+"""The paper's four tests and the two spotter configurations each runs (``paper``, ``ours``).
+
+====  ===========  =====  =========================================================================
+test  gestures     n_lag  spotter (``paper`` configuration)
+====  ===========  =====  =========================================================================
+1     G1–G10       1      net 1 only
+2     G1–G10       3      net 1 only
+3     G1–G10       3      net 1 + net 2 with manual non-gestures (two in G5→G6, one in G6→G7)
+4     G1–G30       3      net 1 only (the manual non-gestures are ten-gesture transitions)
+====  ===========  =====  =========================================================================
+
+``ours`` keeps each test's gestures and ``n_lag`` and uses :meth:`SpotterConfig.ours` with
+:data:`OURS_OVERRIDES` for the rest: the minimum-active filter, automatic (random hand-shape)
+non-gestures and the fast trainer, trained on the same demonstrations.
+
+Tests 1–3 share their data (same gestures, same users, same seeds): they differ only in the
+spotter, as in the paper, where the same setup was re-run with a different feature lag and with
+non-gestures.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from spotting.config import NonGestures, SpotterConfig
+from spotting.errors import SpottingError
+from spotting.experiments.paper_values import PAPER_TESTS, PaperTest
+
+OURS_OVERRIDES: dict[str, Any] = {
+    "nongestures": NonGestures.RANDOM,
+    "patterns_per_hold": 3,
+    "negatives_per_transition": 1,
+    "accept_threshold": 0.3,
+    "min_active_k": 12,
+}
+"""Where ``ours`` departs from :meth:`SpotterConfig.ours`, measured on Test 2 with the calibrated
+simulator (1 user, seed 0, 50 repetitions = 500 gestures; mean RR / insertions / deletions):
+
+- the preset as it is: 99.0 % / 4 / 5; with these overrides: 99.8 % / 5 / 0.
+- ``nongestures="random"``: on the demonstrations alone in-sample mining finds no false accepts
+  ("net 1 accepted none of 31 593 movement samples"), so ``mined+random`` is ``random``; said
+  explicitly here. (An earlier version of mining took the ends of every movement, still the
+  neighbouring gesture, and net 2 vetoed every hold: RR 0 %; fixed in ``train_spotter``.)
+- ``patterns_per_hold=3``, ``negatives_per_transition=1``: fewer, less redundant patterns; the
+  trainer reaches a lower loss and fewer holds are rejected.
+- ``accept_threshold=0.3``, ``min_active_k=12`` (180 ms): the filter removes short accepts while the
+  hand passes near another gesture, the lower threshold recovers the holds the filter would lose (k
+  8 / threshold 0.5: 99.2 % / 3 / 4; k 12 / 0.35: 99.4 % / 3 / 2; k 12 / 0.3: 99.8 % / 5 / 0).
+- A free session of gesture-to-gesture moves as extra negatives was tried and dropped: fewer
+  insertions (1 instead of 3) but more deletions (9 instead of 4).
+"""
+
+CONFIG_NAMES = ("paper", "ours")
+"""The two spotter configurations every test runs."""
+
+
+@dataclass(frozen=True)
+class TestSpec:
+    """One of the paper's tests.
+
+    Attributes:
+        number: 1–4.
+        gesture_set: ``"paper"`` (G1–G10) or ``"test4"`` (G1–G30).
+        n_lag: the feature lag n of x(t−n).
+        paper_nongestures: the ``nongestures`` setting of the ``paper`` configuration.
+        description: one line for the tables.
+    """
+
+    number: int
+    gesture_set: str
+    n_lag: int
+    paper_nongestures: NonGestures
+    description: str
+
+    @property
+    def paper(self) -> PaperTest:
+        """What the paper reports for this test."""
+        return PAPER_TESTS[self.number]
+
+
+TESTS: dict[int, TestSpec] = {
+    1: TestSpec(1, "paper", 1, NonGestures.NONE, "10 gestures, n=1"),
+    2: TestSpec(2, "paper", 3, NonGestures.NONE, "10 gestures, n=3"),
+    3: TestSpec(3, "paper", 3, NonGestures.MANUAL, "10 gestures, n=3, manual non-gestures"),
+    4: TestSpec(4, "test4", 3, NonGestures.NONE, "30 gestures, n=3"),
+}
+
+
+def gestures_of(gesture_set: str) -> tuple[str, ...]:
+    """The gesture names of ``"paper"`` (G1–G10) or ``"test4"`` (G1–G30)."""
+    from glove.sim import handshapes
+
+    if gesture_set == "paper":
+        return tuple(handshapes.PAPER_GESTURES)
+    if gesture_set == "test4":
+        return tuple(handshapes.TEST4_GESTURES)
+    raise SpottingError(f"unknown gesture set {gesture_set!r}; expected 'paper' or 'test4'")
+
+
+def spotter_config(
+    spec: TestSpec, name: str, *, seed: int = 0, overrides: Sequence[tuple[str, str, Any]] = ()
+) -> SpotterConfig:
+    """The :class:`SpotterConfig` of configuration ``name`` (``"paper"``/``"ours"``) for a test,
+    with the ``(config, field, value)`` overrides that name this configuration applied last."""
+    mine = {f: v for c, f, v in overrides if c == name}
+    if name == "paper":
+        cfg = SpotterConfig.paper(n_lag=spec.n_lag)
+        return dataclasses.replace(cfg, nongestures=spec.paper_nongestures, seed=seed, **mine)
+    if name == "ours":
+        return dataclasses.replace(
+            SpotterConfig.ours(), n_lag=spec.n_lag, seed=seed, **{**OURS_OVERRIDES, **mine}
+        )
+    raise SpottingError(
+        f"unknown configuration {name!r}; expected one of {', '.join(CONFIG_NAMES)}"
+    )

@@ -1,0 +1,61 @@
+"""Tests of spotting/experiments/paper_tests.py and paper_values.py: the four tests, the two
+configurations."""
+
+from __future__ import annotations
+
+import pytest
+
+from spotting.config import NonGestures, Trainer
+from spotting.errors import SpottingError
+from spotting.experiments.paper_tests import TESTS, gestures_of, spotter_config
+from spotting.experiments.paper_values import PAPER_TESTS
+
+
+def test_the_four_tests_follow_the_paper():
+    assert [TESTS[i].n_lag for i in (1, 2, 3, 4)] == [1, 3, 3, 3]
+    assert [TESTS[i].paper_nongestures for i in (1, 2, 3, 4)] == [
+        NonGestures.NONE,
+        NonGestures.NONE,
+        NonGestures.MANUAL,
+        NonGestures.NONE,
+    ]
+    assert len(gestures_of(TESTS[1].gesture_set)) == 10
+    assert gestures_of(TESTS[4].gesture_set) == tuple(f"G{i}" for i in range(1, 31))
+    with pytest.raises(SpottingError, match="unknown gesture set 'x'; expected 'paper' or 'test4'"):
+        gestures_of("x")
+
+
+def test_paper_values_hold_the_reported_means_and_no_invented_rows():
+    assert {n: t.mean_rr_pct for n, t in PAPER_TESTS.items()} == {
+        1: 98.4,
+        2: 99.3,
+        3: 99.8,
+        4: 96.3,
+    }
+    d = PAPER_TESTS[1].to_dict(("G1", "G2"))
+    assert d["mean_rr"] == 98.4 and d["per_gesture"] == {"G1": None, "G2": None}
+    assert "Neto" in d["source"]
+
+
+def test_paper_and_ours_configurations():
+    cfg = spotter_config(TESTS[3], "paper", seed=5)
+    assert (cfg.trainer, cfg.epochs, cfg.alpha, cfg.beta) == (Trainer.BACKPROP, 10_000, 0.1, 0.1)
+    assert (
+        cfg.nongestures is NonGestures.MANUAL
+        and cfg.n_lag == 3
+        and cfg.min_active_k == 1
+        and cfg.seed == 5
+    )
+    assert spotter_config(TESTS[1], "paper").n_lag == 1
+    ours = spotter_config(TESTS[1], "ours")
+    assert (
+        ours.trainer is Trainer.FAST
+        and ours.min_active_k > 1
+        and ours.nongestures & (NonGestures.MINED | NonGestures.RANDOM)
+        and not ours.nongestures & NonGestures.MANUAL
+    )
+    assert ours.n_lag == 1
+    with pytest.raises(
+        SpottingError, match="unknown configuration 'mine'; expected one of paper, ours"
+    ):
+        spotter_config(TESTS[1], "mine")
