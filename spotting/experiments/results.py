@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from spotting.config import SpotterConfig
-from spotting.evaluation.metrics import StreamMetrics
+from spotting.evaluation.stream_metrics import StreamMetrics
 from spotting.experiments.paper_tests import TestSpec
 
 

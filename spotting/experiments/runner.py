@@ -35,7 +35,7 @@ import numpy as np
 from spotting.blas_threads import blas_threads
 from spotting.config import SpotterConfig
 from spotting.errors import SpottingError
-from spotting.evaluation.metrics import StreamMetrics, stream_metrics
+from spotting.evaluation.stream_metrics import StreamMetrics, stream_metrics
 from spotting.experiments.calibration import calibrated_sim
 from spotting.experiments.paper_tests import (
     CONFIG_NAMES,

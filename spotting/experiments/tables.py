@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from spotting.evaluation.metrics import StreamMetrics
+from spotting.evaluation.stream_metrics import StreamMetrics
 from spotting.experiments.calibration import CALIBRATED_SIM_OVERRIDES
 from spotting.experiments.paper_tests import CONFIG_NAMES
 from spotting.experiments.paper_values import PaperTest

@@ -82,7 +82,7 @@ def run(args: argparse.Namespace) -> int:
 def _run_model(args: argparse.Namespace) -> int:
     import time
 
-    from spotting.evaluation.metrics import StreamMetrics, static_metrics, stream_metrics
+    from spotting.evaluation import StreamMetrics, static_metrics, stream_metrics
     from spotting.features import FeatureExtractor
     from spotting.spotter import Spotter
     from spotting.training.nongestures import named_nongesture_classes

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from spotting.errors import SpottingError
-from spotting.evaluation.metrics import stream_metrics
+from spotting.evaluation.stream_metrics import stream_metrics
 from spotting.experiments.calibration import calibrated_sim
 from spotting.experiments.settings import ExperimentSettings
 from spotting.experiments.user_data import make_user_data
