@@ -209,7 +209,9 @@ class BackpropMomentum(_Trainer):
         try:
             self.mode = BackpropMode(mode)
         except ValueError:
-            raise SpottingError(f"backprop mode must be 'batch' or 'online', got {mode!r}") from None
+            raise SpottingError(
+                f"backprop mode must be 'batch' or 'online', got {mode!r}"
+            ) from None
 
     def _fit(self, mlp: MLP, x: np.ndarray, t: np.ndarray, rng: np.random.Generator) -> TrainReport:
         n = x.shape[0]

@@ -81,6 +81,36 @@ class TrainingSet:
                 groups.setdefault((r.recording, r.gap), []).append(r.rows)
         return [np.concatenate(v) for v in groups.values() if sum(x.size for x in v)]
 
+    def movement_groups(self) -> list[int]:
+        """For each of :meth:`movement_runs`, the index of the whole movement (between the same two
+        holds of one recording) it belongs to."""
+        keys: dict[tuple[int, int], int] = {}
+        return [keys.setdefault((r.recording, r.gap), len(keys)) for r in self.movement_runs()]
+
+    def movement_cores(self, edge: float) -> list[tuple[np.ndarray, int]]:
+        """Rows of each movement run without the fraction ``edge`` of the whole movement next to a
+        hold, with the index of that movement.
+
+        The movement between two holds (transition, rest, transition) starts and ends at the
+        gestures themselves; its samples next to a hold are still (or already) that gesture and
+        must not be taught as negatives.
+        """
+        out: list[tuple[np.ndarray, int]] = []
+        groups: dict[int, list[Run]] = {}
+        for r, g in zip(self.movement_runs(), self.movement_groups(), strict=True):
+            groups.setdefault(g, []).append(r)
+        for g, runs in groups.items():
+            rows = np.concatenate([r.rows for r in runs])
+            n = rows.size
+            lo = int(round(edge * n)) if runs[0].prev_label is not None else 0
+            hi = n - (int(round(edge * n)) if runs[-1].next_label is not None else 0)
+            keep = rows[lo : max(lo, hi)]
+            for r in runs:
+                core = r.rows[np.isin(r.rows, keep)]
+                if core.size:
+                    out.append((core, g))
+        return out
+
     def movement_rows(self) -> np.ndarray:
         rows = [r.rows for r in self.movement_runs()]
         return np.concatenate(rows) if rows else np.zeros(0, dtype=np.int64)
