@@ -1,4 +1,5 @@
-"""The spotting stage: features, the paper's MLP, the two-network spotter, filters, metrics, experiments."""
+"""The spotting stage: features, the paper's MLP, the two-network spotter, filters, metrics,
+experiments."""
 
 from spotting.config import NonGestures, SpotterConfig, Trainer
 from spotting.errors import ModelFileError, SpottingError, TrainingDataError

@@ -66,7 +66,8 @@ def _find() -> tuple | None:
 
 @contextlib.contextmanager
 def blas_threads(n: int = 1) -> Iterator[None]:
-    """Run the body with at most ``n`` BLAS threads (best effort), then restore the previous count."""
+    """Run the body with at most ``n`` BLAS threads (best effort), then restore the previous
+    count."""
     api = _find()
     if api is None:
         yield

@@ -54,8 +54,8 @@ class NonGestures(enum.Flag):
             member = cls.__members__.get(part.upper())
             if member is None or member is cls.NONE or part != part.lower():
                 raise SpottingError(
-                    f"unknown non-gesture mode {value!r}; expected one of {', '.join(NONGESTURE_MODES)}"
-                    " (sources joined by '+')"
+                    f"unknown non-gesture mode {value!r}; expected one of "
+                    f"{', '.join(NONGESTURE_MODES)} (sources joined by '+')"
                 )
             out |= member
         return out
@@ -63,7 +63,7 @@ class NonGestures(enum.Flag):
     @property
     def word(self) -> str:
         """The mode as it is written in configs and model files (``"mined+random"``)."""
-        parts = [m.name.lower() for m in type(self) if m and m in self]
+        parts = [str(m.name).lower() for m in type(self) if m and m in self]
         return "+".join(parts) or "none"
 
     def __str__(self) -> str:

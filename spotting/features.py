@@ -1,4 +1,5 @@
-"""Features of the paper (II.B): the 22 angles at t and at t−n, 44 values; and the fitted input ``Scaler``.
+"""Features of the paper (II.B): the 22 angles at t and at t−n, 44 values; and the fitted input
+``Scaler``.
 
 The feature vector is ``[x(t), x(t−n)]`` (x(t) first). ``n_lag = 0`` is allowed and gives ``[x(t),
 x(t)]``, which is how snapshot data without a time axis (UC2017) is fed to the same 44-input
@@ -47,7 +48,8 @@ class FeatureExtractor:
         self._count = 0
 
     def push_view(self, angles_deg: np.ndarray) -> np.ndarray | None:
-        """Like :meth:`push` but returns an internal buffer, overwritten by the next push (hot path)."""
+        """Like :meth:`push` but returns an internal buffer, overwritten by the next push (hot
+        path)."""
         size = self.n_lag + 1
         slot = self._count % size
         self._ring[slot] = angles_deg

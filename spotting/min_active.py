@@ -1,4 +1,5 @@
-"""``MinActiveFilter``: the paper's remedy for transition errors (III.B) — a minimum time each gesture is active.
+"""``MinActiveFilter``: the paper's remedy for transition errors (III.B) — a minimum time each
+gesture is active.
 
 A gesture is reported only after the nets have decided it for ``k_on`` consecutive samples; a
 reported gesture is released (to ``None``) after ``m_off`` consecutive samples that do not decide

@@ -1,4 +1,5 @@
-"""The paper's network (II.B, eqs. 1–9): 44 inputs, 44 sigmoid hidden units, one sigmoid output per class.
+"""The paper's network (II.B, eqs. 1–9): 44 inputs, 44 sigmoid hidden units, one sigmoid output
+per class.
 
 All weights live in one flat float64 vector (``MLP.params``) with the layer matrices as views into
 it, so trainers update one array in place and gradients come back in the same layout.
@@ -29,7 +30,8 @@ from spotting.features import N_FEATURES
 def sigmoid(a: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
     """Logistic function, numerically stable for any finite input: σ(a) = ½(1 + tanh(a/2)).
 
-    ``tanh`` saturates cleanly, so there is no ``exp`` overflow (and no RuntimeWarning) for large |a|.
+    ``tanh`` saturates cleanly, so there is no ``exp`` overflow (and no RuntimeWarning) for large
+    |a|.
     """
     out = np.multiply(a, 0.5, out=out)
     np.tanh(out, out=out)
@@ -146,7 +148,8 @@ class MLP:
         return 0.5 * float(np.sum(d * d))
 
     def loss_and_gradient(self, x: np.ndarray, t: np.ndarray) -> tuple[float, np.ndarray]:
-        """E (eq. 1, summed over patterns) and ∂E/∂params as a flat vector in the ``params`` layout."""
+        """E (eq. 1, summed over patterns) and ∂E/∂params as a flat vector in the ``params``
+        layout."""
         x = np.asarray(x, dtype=np.float64)
         t = np.asarray(t, dtype=np.float64)
         if x.ndim != 2 or x.shape[1] != self.n_in:
@@ -203,7 +206,8 @@ class MLP:
             or b2.shape != (W2.shape[1],)
         ):
             raise SpottingError(
-                f"{where}: inconsistent {prefix} weight shapes W1 {W1.shape}, b1 {b1.shape}, W2 {W2.shape}, b2 {b2.shape}"
+                f"{where}: inconsistent {prefix} weight shapes W1 {W1.shape}, b1 {b1.shape}, "
+                f"W2 {W2.shape}, b2 {b2.shape}"
             )
         m = cls(W2.shape[1], None, n_in=W1.shape[0], n_hidden=W1.shape[1])
         m.W1[...] = W1

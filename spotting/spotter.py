@@ -1,10 +1,10 @@
 """``Spotter``: the paper's two networks in series (II.C, Fig. 5) plus the minimum-active filter.
 
-Per sample: features [x(t), x(t−n)] → input scaling → net 1 (communicative gestures). Net 1 accepts a
-pattern when its highest output reaches ``accept_threshold``; otherwise the pattern is a non-gesture and
-nothing is sent. An accepted pattern goes to net 2 (non-gestures), which has priority: if its highest
-output reaches ``reject_threshold`` the result is nothing. What survives goes through
-:class:`~spotting.min_active.MinActiveFilter`.
+Per sample: features [x(t), x(t−n)] → input scaling → net 1 (communicative gestures). Net 1
+accepts a pattern when its highest output reaches ``accept_threshold``; otherwise the pattern is a
+non-gesture and nothing is sent. An accepted pattern goes to net 2 (non-gestures), which has
+priority: if its highest output reaches ``reject_threshold`` the result is nothing. What survives
+goes through :class:`~spotting.min_active.MinActiveFilter`.
 
 Model file (``.npz``, read with ``allow_pickle=False``): ``header`` (UTF-8 JSON as uint8: ``format``,
 ``version``, ``config``, ``gesture_classes``, ``nongesture_classes``, ``meta``), ``scaler_offset``,
@@ -64,13 +64,15 @@ class Spotter:
         self.nongesture_classes = tuple(str(c) for c in nongesture_classes)
         if net1.n_out != len(self.gesture_classes) or not self.gesture_classes:
             raise SpottingError(
-                f"Spotter: net 1 has {net1.n_out} outputs but {len(self.gesture_classes)} gesture classes were given"
+                f"Spotter: net 1 has {net1.n_out} outputs but {len(self.gesture_classes)} "
+                "gesture classes were given"
             )
         if net2 is None and self.nongesture_classes:
             raise SpottingError("Spotter: non-gesture classes given but no net 2")
         if net2 is not None and net2.n_out != len(self.nongesture_classes):
             raise SpottingError(
-                f"Spotter: net 2 has {net2.n_out} outputs but {len(self.nongesture_classes)} non-gesture classes were given"
+                f"Spotter: net 2 has {net2.n_out} outputs but {len(self.nongesture_classes)} "
+                "non-gesture classes were given"
             )
         if len(set(self.gesture_classes) | set(self.nongesture_classes)) != len(
             self.gesture_classes
@@ -79,7 +81,8 @@ class Spotter:
         for name, net in (("net 1", net1), ("net 2", net2)):
             if net is not None and net.n_in != scaler.n_features:
                 raise SpottingError(
-                    f"Spotter: {name} has {net.n_in} inputs but the scaler maps {scaler.n_features} features"
+                    f"Spotter: {name} has {net.n_in} inputs but the scaler maps "
+                    f"{scaler.n_features} features"
                 )
         self.net1, self.net2, self.scaler, self.config = net1, net2, scaler, config
         self.meta = dict(meta or {})
@@ -145,7 +148,8 @@ class Spotter:
 
         Args:
             recording: the stream.
-            progress: optional ``progress(done, total)``, called every 10 000 samples and at the end.
+            progress: optional ``progress(done, total)``, called every 10 000 samples and at the
+                end.
         """
         self.reset()
         t, angles = recording.t, recording.angles
@@ -161,10 +165,12 @@ class Spotter:
 
     # ---------------------------------------------------------------------------------------------
     def net_outputs(self, features: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
-        """Batch outputs of both nets for unscaled features (M, 44): ``(y1 (M, K1), y2 (M, K2) | None)``.
+        """Batch outputs of both nets for unscaled features (M, 44): ``(y1 (M, K1), y2 (M, K2) |
+        None)``.
 
-        For static data and analysis; floating-point results may differ from :meth:`push` in the last
-        bit (matrix–matrix vs matrix–vector products), so streams go through :meth:`push`/:meth:`run`.
+        For static data and analysis; floating-point results may differ from :meth:`push` in the
+        last bit (matrix–matrix vs matrix–vector products), so streams go through
+        :meth:`push`/:meth:`run`.
         """
         z = self.scaler.transform(features)
         y1 = self.net1.forward(z)

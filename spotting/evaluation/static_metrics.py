@@ -98,12 +98,14 @@ def static_metrics(
         )
     if not yt:
         raise TrainingDataError("static_metrics: no samples to score")
-    nong = tuple(dict.fromkeys(_names(nongesture_classes, "nongesture_classes")))
+    nong = tuple(
+        dict.fromkeys(c for c in _names(nongesture_classes, "nongesture_classes") if c is not None)
+    )
     if classes is None:
-        present = {c for c in yt + yp if c is not None} | {c for c in nong if c is not None}
+        present = {c for c in yt + yp if c is not None} | set(nong)
         cls = tuple(sorted(present, key=_natural_key))
     else:
-        cls = tuple(dict.fromkeys(_names(classes, "classes")))
+        cls = tuple(dict.fromkeys(c for c in _names(classes, "classes") if c is not None))
         unknown = sorted({c for c in yt + yp if c is not None and c not in cls}, key=_natural_key)
         if unknown:
             raise TrainingDataError(

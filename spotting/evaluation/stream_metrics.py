@@ -1,6 +1,7 @@
 """Stream metrics: events in a continuous stream of decisions against ground truth.
 
-:func:`stream_metrics` scores per-sample decisions (a gesture name or ``None``) against a labelled :class:`~glove.io.recording.Recording`:
+:func:`stream_metrics` scores per-sample decisions (a gesture name or ``None``) against a
+labelled :class:`~glove.io.recording.Recording`:
 
 - A *hold* is a maximal run of samples with ``phase == HOLD`` and the same scored label (and user).
   Each hold is one *occurrence* of its gesture and gets exactly one outcome: **correct** if the held
@@ -270,9 +271,9 @@ def stream_metrics(
     decisions = _decisions(spots_or_gestures, n, where)
     if not recording.has_truth:
         raise TrainingDataError(f"{where}: the recording has no ground truth (labels/phases)")
-    held_codes = np.unique(
-        recording.label[(recording.phase == Phase.HOLD) & (recording.label != NO_LABEL)]
-    )
+    # Recording fills these in __post_init__; asarray only narrows their declared Optional type.
+    label, phase = np.asarray(recording.label), np.asarray(recording.phase)
+    held_codes = np.unique(label[(phase == Phase.HOLD) & (label != NO_LABEL)])
     if gestures is None:
         scored = tuple(recording.class_names[int(k)] for k in held_codes)
     else:
@@ -285,18 +286,18 @@ def stream_metrics(
     # One vocabulary for truth and decisions: the scored gestures first, then whatever else was
     # reported.
     vocab: dict[str, int] = {g: i for i, g in enumerate(scored)}
-    for g in decisions:
-        if g is not None and g not in vocab:
-            vocab[g] = len(vocab)
+    for name in decisions:
+        if name is not None and name not in vocab:
+            vocab[name] = len(vocab)
     names = list(vocab)
-    dec = np.array([_NONE if g is None else vocab[g] for g in decisions], dtype=np.int64)
+    dec = np.array([_NONE if d is None else vocab[d] for d in decisions], dtype=np.int64)
     remap = np.array(
         [vocab.get(c, _NONE) if c in scored else _NONE for c in recording.class_names] + [_NONE]
     )
-    truth = remap[recording.label.astype(np.int64)] if n else np.zeros(0, np.int64)
-    truth = np.where(recording.phase == Phase.HOLD, truth, _NONE).astype(np.int64)
+    truth = remap[label.astype(np.int64)] if n else np.zeros(0, np.int64)
+    truth = np.where(phase == Phase.HOLD, truth, _NONE).astype(np.int64)
 
-    user = recording.user
+    user = np.asarray(recording.user)
     t = recording.t
     prev_dec = np.concatenate(([_NONE], dec[:-1])) if n else dec
     starts_mask = (dec != _NONE) & (dec != prev_dec)

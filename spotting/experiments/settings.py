@@ -43,7 +43,8 @@ class ExperimentSettings:
         for item in self.spotter_overrides:
             if len(item) != 3:
                 raise SpottingError(
-                    f"ExperimentSettings: a spotter override is (config, field, value), got {item!r}"
+                    "ExperimentSettings: a spotter override is (config, field, value), "
+                    f"got {item!r}"
                 )
             config, field_name, _value = item
             if config not in CONFIG_NAMES:
@@ -53,7 +54,8 @@ class ExperimentSettings:
                 )
             if field_name not in fields:
                 raise SpottingError(
-                    f"spotter override {config}.{field_name}: SpotterConfig has no field {field_name!r}; "
+                    f"spotter override {config}.{field_name}: SpotterConfig has no field "
+                    f"{field_name!r}; "
                     f"valid fields: {', '.join(sorted(fields))}"
                 )
             try:  # fail here, naming the override, rather than later inside a worker process

@@ -1,21 +1,23 @@
-"""Leave-one-user-out (LOUO) evaluation on the real CyberGlove II snapshots of UC2017 (SG24, users 1–6).
+"""Leave-one-user-out (LOUO) evaluation on the real CyberGlove II snapshots of UC2017 (SG24,
+users 1–6).
 
 For every user u: train on the other users, test on u. Two configurations:
 
-* ``paper`` — the paper's net as it is: features [x(t), x(t−n)] with x(t−n) := x(t) (the snapshots have
-  no time axis, so ``n_lag = 0``), from the **raw** sensor bytes with the input scaling fitted on the
-  training users only (no knowledge of the test user); one 44-44-K sigmoid net, backpropagation
-  α = β = 0.1, 10 000 full-batch epochs.
-* ``ours`` — per-user standardisation: every user's raw bytes are z-scored with that user's own mean and
-  spread per sensor. For the test user this uses only its *unlabelled* snapshots (transductive, as a
-  calibration pose sequence would), never its labels. Then an ensemble of nets (outputs averaged), each
-  trained by iRprop+ with weight decay on the patterns plus a copy with Gaussian input noise.
+* ``paper`` — the paper's net as it is: features [x(t), x(t−n)] with x(t−n) := x(t) (the snapshots
+  have no time axis, so ``n_lag = 0``), from the **raw** sensor bytes with the input scaling fitted
+  on the training users only (no knowledge of the test user); one 44-44-K sigmoid net,
+  backpropagation α = β = 0.1, 10 000 full-batch epochs.
+* ``ours`` — per-user standardisation: every user's raw bytes are z-scored with that user's own
+  mean and spread per sensor. For the test user this uses only its *unlabelled* snapshots
+  (transductive, as a calibration pose sequence would), never its labels. Then an ensemble of nets
+  (outputs averaged), each trained by iRprop+ with weight decay on the patterns plus a copy with
+  Gaussian input noise.
 
-Metrics (percent): 24-way accuracy (argmax over 24 classes; pooled over all snapshots, and per user),
-and the open set of the paper's two-net spotter: net 1 on classes 1–18 (19–24 as all-zero negatives),
-net 2 on 19–24 (1–18 as negatives); a gesture snapshot is *recognised* when net 1 accepts its true class
-(highest output ≥ 0.5) and net 2 does not veto (highest output ≥ 0.5); a non-gesture snapshot is
-*accepted* (a false accept) when some gesture is reported.
+Metrics (percent): 24-way accuracy (argmax over 24 classes; pooled over all snapshots, and per
+user), and the open set of the paper's two-net spotter: net 1 on classes 1–18 (19–24 as all-zero
+negatives), net 2 on 19–24 (1–18 as negatives); a gesture snapshot is *recognised* when net 1
+accepts its true class (highest output ≥ 0.5) and net 2 does not veto (highest output ≥ 0.5); a
+non-gesture snapshot is *accepted* (a false accept) when some gesture is reported.
 """
 
 from __future__ import annotations
@@ -139,11 +141,12 @@ class _Fitter:
 
 
 def evaluate_louo(
-    data: UC2017Data, settings: LouoSettings = LouoSettings(), *, progress: Progress | None = None
+    data: UC2017Data, settings: LouoSettings | None = None, *, progress: Progress | None = None
 ) -> dict:
-    """Run the LOUO protocol; returns the JSON document of the issue (percent), plus ``details``."""
+    """Run the LOUO protocol (default settings: ``LouoSettings()``); returns the JSON document of
+    the issue (percent), plus ``details``."""
     with blas_threads(1):
-        return _evaluate(data, settings, progress)
+        return _evaluate(data, settings if settings is not None else LouoSettings(), progress)
 
 
 def _evaluate(data: UC2017Data, settings: LouoSettings, progress: Progress | None) -> dict:

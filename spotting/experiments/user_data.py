@@ -50,7 +50,7 @@ class UserData:
     @property
     def user_id(self) -> int:
         """The simulated user's id (0 for an empty test session)."""
-        return int(self.test.user[0]) if len(self.test) else 0
+        return int(np.asarray(self.test.user)[0]) if len(self.test) else 0
 
 
 def _test_script(gesture_set: str, reps: int) -> Script:

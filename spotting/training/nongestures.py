@@ -1,4 +1,5 @@
-"""Non-gesture classes for net 2: manual picks (the paper's Test 3), mined false accepts, random hand shapes.
+"""Non-gesture classes for net 2: manual picks (the paper's Test 3), mined false accepts, random
+hand shapes.
 
 * **manual** — the paper's Test 3: samples picked from marked transitions (by default two in the
   G5→G6 transition, at 1/3 and 2/3 of it, and one in G6→G7, at 1/2), one class per pick. When the
@@ -81,7 +82,10 @@ class NonGestureSet:
 
     @staticmethod
     def merge(sets: Sequence[NonGestureSet]) -> NonGestureSet:
-        feats, labels, names, notes = [], [], [], []
+        feats: list[np.ndarray] = []
+        labels: list[np.ndarray] = []
+        names: list[str] = []
+        notes: list[str] = []
         for s in sets:
             feats.append(s.features)
             labels.append(s.labels + len(names))
@@ -118,7 +122,10 @@ def manual_nongestures(
     as noise).
     """
     rng = rng if rng is not None else np.random.default_rng(0)
-    feats, labels, names, notes = [], [], [], []
+    feats: list[np.ndarray] = []
+    labels: list[np.ndarray] = []
+    names: list[str] = []
+    notes: list[str] = []
     for a, b, fractions in picks:
         transitions = ts.transitions(a, b)
         for frac in fractions:
@@ -138,10 +145,10 @@ def manual_nongestures(
                 ma, mb = _hold_means(ts, a), _hold_means(ts, b)
                 if ma is None or mb is None:
                     missing = a if ma is None else b
-                    known = sorted({r.label for r in ts.hold_runs()})
+                    known = sorted({r.label for r in ts.hold_runs() if r.label is not None})
                     raise TrainingDataError(
-                        f"manual non-gesture pick {a}->{b}: no hold of {missing} in the training data "
-                        f"(classes held: {', '.join(known)})"
+                        f"manual non-gesture pick {a}->{b}: no hold of {missing} in the "
+                        f"training data (classes held: {', '.join(known)})"
                     )
                 spread = 0.5 * (_hold_spread(ts, a) + _hold_spread(ts, b))
                 x = (
@@ -151,8 +158,8 @@ def manual_nongestures(
                 )
                 feats.append(np.concatenate([x, x], axis=1))
                 notes.append(
-                    f"NG{k + 1}: no {a}->{b} transition in the data; {synthesised} patterns synthesised "
-                    f"at {frac:.2f} of the line between the hold means"
+                    f"NG{k + 1}: no {a}->{b} transition in the data; {synthesised} patterns "
+                    f"synthesised at {frac:.2f} of the line between the hold means"
                 )
             labels.append(np.full(feats[-1].shape[0], k, dtype=np.int64))
     if not names:
@@ -204,7 +211,8 @@ def random_nongestures(
     margin: float = 2.0,
     prefix: str = "RAND",
 ) -> NonGestureSet:
-    """Random hand shapes outside every gesture's neighbourhood, clustered into ≤ ``max_classes`` classes."""
+    """Random hand shapes outside every gesture's neighbourhood, clustered into ≤ ``max_classes``
+    classes."""
     centres, radii, means, spreads = [], [], [], []
     for g in gesture_classes:
         rows = np.concatenate([r.rows for r in ts.hold_runs(g)] or [np.zeros(0, np.int64)])
@@ -243,5 +251,8 @@ def random_nongestures(
     k = max(1, min(max_classes, kept.shape[0] // 3))
     _, labels = kmeans(z[keep], k, rng)
     n = int(labels.max()) + 1
-    note = f"random: kept {kept.shape[0]} of {n_shapes} shapes (margin {margin} x radius), {n} clusters"
+    note = (
+        f"random: kept {kept.shape[0]} of {n_shapes} shapes (margin {margin} x radius), "
+        f"{n} clusters"
+    )
     return NonGestureSet(kept, labels, tuple(f"{prefix}{c + 1}" for c in range(n)), (note,))

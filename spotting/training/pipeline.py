@@ -113,7 +113,8 @@ def train_spotter(
         gestures: restrict net 1 to these classes (default: every held class that is not a
             non-gesture).
         nongesture_classes: labelled classes to treat as non-gestures (besides those the
-            recordings' meta names, :func:`~spotting.training.nongestures.named_nongesture_classes`).
+            recordings' meta names,
+            :func:`~spotting.training.nongestures.named_nongesture_classes`).
         manual_picks: the transitions sampled for manual non-gestures (default: the paper's).
 
     Raises:

@@ -1,4 +1,5 @@
-"""Trainers for :class:`spotting.mlp.MLP`: the paper's backpropagation with momentum, and faster ones.
+"""Trainers for :class:`spotting.mlp.MLP`: the paper's backpropagation with momentum, and a fast
+one (iRprop+).
 
 All trainers share one interface, ``fit(mlp, X, T, rng) -> TrainReport``, update ``mlp`` in place
 and report the loss as the **mean over patterns of eq. 1** (E/N, N = number of patterns) so that
@@ -306,9 +307,9 @@ class IRpropPlus(_Trainer):
 def compare_trainers(
     x: np.ndarray, t: np.ndarray, *, seed: int = 0, epochs: int = 10_000, fast_epochs: int = 2000
 ) -> dict[str, TrainReport]:
-    """The paper's backprop (``epochs`` epochs) and iRprop+ started from the same initial weights and
-    stopped as soon as it reaches backprop's final loss (at most ``fast_epochs``): same data, loss
-    reached, seconds. Returns ``{"backprop": report, "irprop+": report}``."""
+    """The paper's backprop (``epochs`` epochs) and iRprop+ started from the same initial weights
+    and stopped as soon as it reaches backprop's final loss (at most ``fast_epochs``): same data,
+    loss reached, seconds. Returns ``{"backprop": report, "irprop+": report}``."""
     x = np.asarray(x, dtype=np.float64)
     t = np.asarray(t, dtype=np.float64)
     start = MLP(t.shape[1], np.random.default_rng(seed), n_in=x.shape[1])

@@ -26,7 +26,8 @@ class Run:
         recording: index of the recording in the list given.
         phase: the run's :class:`Phase`.
         label: the run's class name or ``None``.
-        rows: indices of the feature rows (into ``TrainingSet.features``) in this run, in time order.
+        rows: indices of the feature rows (into ``TrainingSet.features``) in this run, in time
+            order.
         prev_label: class of the nearest hold run before it in the same recording, or ``None``.
         next_label: class of the nearest hold run after it, or ``None``.
         gap: number of hold runs before this one in its recording; the movement runs between the
@@ -52,7 +53,8 @@ class Run:
 
 @dataclass(frozen=True, eq=False)
 class TrainingSet:
-    """Features [x(t), x(t−n)] of every sample of the recordings that has an x(t−n) in its recording.
+    """Features [x(t), x(t−n)] of every sample of the recordings that has an x(t−n) in its
+    recording.
 
     Attributes:
         features: (M, 44) unscaled features.
@@ -117,7 +119,8 @@ class TrainingSet:
 
 
 def build_training_set(recordings: Sequence[Recording], n_lag: int) -> TrainingSet:
-    """Form the features of every recording (the window restarts at each) and split them into runs."""
+    """Form the features of every recording (the window restarts at each) and split them into
+    runs."""
     recordings = list(recordings)
     if not recordings:
         raise TrainingDataError("no recordings given")
@@ -136,8 +139,9 @@ def build_training_set(recordings: Sequence[Recording], n_lag: int) -> TrainingS
         feats.append(f)
         if len(rec) == 0:
             continue
-        label = rec.label.astype(np.int64)
-        phase = rec.phase.astype(np.int64)
+        # Recording fills these in __post_init__; asarray only narrows their Optional type.
+        label = np.asarray(rec.label).astype(np.int64)
+        phase = np.asarray(rec.phase).astype(np.int64)
         change = np.flatnonzero((np.diff(label) != 0) | (np.diff(phase) != 0)) + 1
         bounds = np.concatenate([[0], change, [len(rec)]])
         rec_runs: list[tuple[Phase, str | None, np.ndarray]] = []

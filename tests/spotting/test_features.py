@@ -1,4 +1,5 @@
-"""Tests of spotting/features.py: online and batch features agree, the window restarts, the scaler."""
+"""Tests of spotting/features.py: online and batch features agree, the window restarts, the
+scaler."""
 
 from __future__ import annotations
 

@@ -51,4 +51,4 @@ def test_bad_parameters_are_named():
     with pytest.raises(SpottingError, match="k_on must be an integer >= 1 \\(samples\\), got 0"):
         MinActiveFilter(0, 1)
     with pytest.raises(SpottingError, match="m_off must be an integer >= 1"):
-        MinActiveFilter(1, 2.5)  # type: ignore[arg-type]
+        MinActiveFilter(1, 2.5)

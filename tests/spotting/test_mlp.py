@@ -1,4 +1,5 @@
-"""Tests of spotting/mlp.py: the eq.-1 loss, the gradient against finite differences, a stable sigmoid."""
+"""Tests of spotting/mlp.py: the eq.-1 loss, the gradient against finite differences, a stable
+sigmoid."""
 
 from __future__ import annotations
 

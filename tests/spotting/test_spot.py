@@ -17,4 +17,4 @@ def test_spot_is_frozen_and_compares_arrays_by_value():
     assert a != Spot(0.015, "G1", True, "G1", np.array([0.9, 0.2]), None, None)
     assert a != Spot(0.015, "G1", True, "G1", np.array([0.9, 0.1]), np.array([0.0]), None)
     with pytest.raises(dataclasses.FrozenInstanceError):
-        a.gesture = "G2"  # type: ignore[misc]
+        a.gesture = "G2"

@@ -1,4 +1,5 @@
-"""Tests of spotting/spotter.py: the two-net decision logic, online = run, save/load bit-exact, speed."""
+"""Tests of spotting/spotter.py: the two-net decision logic, online = run, save/load bit-exact,
+speed."""
 
 from __future__ import annotations
 

@@ -40,8 +40,9 @@ def make_stream(segments, *, users=None):
 def perfect(rec: Recording, delay: int = 0) -> list[str | None]:
     """Decisions equal to the held gesture during holds (shifted by ``delay`` samples)."""
     out: list[str | None] = [None] * len(rec)
+    phase = np.asarray(rec.phase)
     for i in range(len(rec)):
-        if rec.phase[i] == Phase.HOLD and i + delay < len(rec):
+        if phase[i] == Phase.HOLD and i + delay < len(rec):
             out[i + delay] = rec.label_of(i)
     return out
 

@@ -1,4 +1,5 @@
-"""Tests of spotting/experiments/uc2017_louo.py: the LOUO protocol, its JSON keys, per-user standardisation."""
+"""Tests of spotting/experiments/uc2017_louo.py: the LOUO protocol, its JSON keys, per-user
+standardisation."""
 
 from __future__ import annotations
 

@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from glove.io.recording import META_NONGESTURE_CLASSES
 from spotting.errors import SpottingError, TrainingDataError
 from spotting.features import Scaler
 from spotting.training.kmeans import kmeans
-from glove.io.recording import META_NONGESTURE_CLASSES
 from spotting.training.nongestures import (
     manual_nongestures,
     mined_nongestures,

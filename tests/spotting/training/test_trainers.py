@@ -1,4 +1,5 @@
-"""Tests of spotting/training/trainers.py: eqs. 7–9 step by step, and the fast trainer reaching the paper's loss."""
+"""Tests of spotting/training/trainers.py: eqs. 7–9 step by step, and the fast trainer reaching
+the paper's loss."""
 
 from __future__ import annotations
 

@@ -1,4 +1,5 @@
-"""Tests of spotting/training/pipeline.py and spotting/training/training_set.py: patterns from labelled recordings, both nets."""
+"""Tests of spotting/training/pipeline.py, steps.py and training_set.py: patterns from labelled
+recordings, both nets."""
 
 from __future__ import annotations
 
