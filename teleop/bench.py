@@ -309,7 +309,7 @@ def bench_recorder(reps: int) -> BenchResult:
 
 
 def bench_reproduce() -> BenchResult:
-    from spotting.experiments.runner import run_experiments
+    from spotting.experiments import run_experiments
 
     t0 = time.perf_counter()
     run_experiments((1, 2, 3, 4), jobs=2)

@@ -2,7 +2,8 @@
 
 The layers (docs/architecture.md): glove -> spotting -> teleop. Within teleop, the command table
 knows nothing of the simulator, and the robot path (sim, control) knows nothing of Rerun: the
-recorder reaches the control loop only through the protocol it satisfies.
+recorder reaches the control loop only through the protocol it satisfies, and importing the
+recorder pulls in no IK solver.
 """
 
 import ast
@@ -25,7 +26,8 @@ FORBIDDEN = {
     "teleop.commands": HEAVY,
     "teleop.sim": ("rerun", "teleop.control", "teleop.recording", "teleop.session"),
     "teleop.control": ("rerun", "teleop.recording", "teleop.session", "teleop.cli"),
-    "teleop.recording": ("mink", "teleop.control", "teleop.session", "teleop.cli"),
+    # the recorder names the stages' types (for type checking only) but never drives them
+    "teleop.recording": ("mink", "teleop.session", "teleop.cli"),
 }
 
 
@@ -87,6 +89,7 @@ def test_no_module_imports_a_layer_above_it(package):
         ("teleop", HEAVY),  # teleop may use them, but only on first use
         ("teleop.commands", HEAVY),
         ("teleop.cli.main", HEAVY),
+        ("teleop.recording", ("mink",)),
     ],
 )
 def test_importing_a_package_does_not_pull_in_the_stages_above_it(package, forbidden):

@@ -26,7 +26,8 @@ class Run:
         recording: index of the recording in the list given.
         phase: the run's :class:`Phase`.
         label: the run's class name or ``None``.
-        rows: indices of the feature rows (into ``TrainingSet.features``) in this run, in time order.
+        rows: indices of the feature rows (into ``TrainingSet.features``) in this run, in time
+            order.
         prev_label: class of the nearest hold run before it in the same recording, or ``None``.
         next_label: class of the nearest hold run after it, or ``None``.
         gap: number of hold runs before this one in its recording; the movement runs between the
@@ -52,7 +53,8 @@ class Run:
 
 @dataclass(frozen=True, eq=False)
 class TrainingSet:
-    """Features [x(t), x(t−n)] of every sample of the recordings that has an x(t−n) in its recording.
+    """Features [x(t), x(t−n)] of every sample of the recordings that has an x(t−n) in its
+    recording.
 
     Attributes:
         features: (M, 44) unscaled features.
@@ -81,13 +83,44 @@ class TrainingSet:
                 groups.setdefault((r.recording, r.gap), []).append(r.rows)
         return [np.concatenate(v) for v in groups.values() if sum(x.size for x in v)]
 
+    def movement_groups(self) -> list[int]:
+        """For each of :meth:`movement_runs`, the index of the whole movement (between the same two
+        holds of one recording) it belongs to."""
+        keys: dict[tuple[int, int], int] = {}
+        return [keys.setdefault((r.recording, r.gap), len(keys)) for r in self.movement_runs()]
+
+    def movement_cores(self, edge: float) -> list[tuple[np.ndarray, int]]:
+        """Rows of each movement run without the fraction ``edge`` of the whole movement next to a
+        hold, with the index of that movement.
+
+        The movement between two holds (transition, rest, transition) starts and ends at the
+        gestures themselves; its samples next to a hold are still (or already) that gesture and
+        must not be taught as negatives.
+        """
+        out: list[tuple[np.ndarray, int]] = []
+        groups: dict[int, list[Run]] = {}
+        for r, g in zip(self.movement_runs(), self.movement_groups(), strict=True):
+            groups.setdefault(g, []).append(r)
+        for g, runs in groups.items():
+            rows = np.concatenate([r.rows for r in runs])
+            n = rows.size
+            lo = int(round(edge * n)) if runs[0].prev_label is not None else 0
+            hi = n - (int(round(edge * n)) if runs[-1].next_label is not None else 0)
+            keep = rows[lo : max(lo, hi)]
+            for r in runs:
+                core = r.rows[np.isin(r.rows, keep)]
+                if core.size:
+                    out.append((core, g))
+        return out
+
     def movement_rows(self) -> np.ndarray:
         rows = [r.rows for r in self.movement_runs()]
         return np.concatenate(rows) if rows else np.zeros(0, dtype=np.int64)
 
 
 def build_training_set(recordings: Sequence[Recording], n_lag: int) -> TrainingSet:
-    """Form the features of every recording (the window restarts at each) and split them into runs."""
+    """Form the features of every recording (the window restarts at each) and split them into
+    runs."""
     recordings = list(recordings)
     if not recordings:
         raise TrainingDataError("no recordings given")
@@ -106,8 +139,9 @@ def build_training_set(recordings: Sequence[Recording], n_lag: int) -> TrainingS
         feats.append(f)
         if len(rec) == 0:
             continue
-        label = rec.label.astype(np.int64)
-        phase = rec.phase.astype(np.int64)
+        # Recording fills these in __post_init__; asarray only narrows their Optional type.
+        label = np.asarray(rec.label).astype(np.int64)
+        phase = np.asarray(rec.phase).astype(np.int64)
         change = np.flatnonzero((np.diff(label) != 0) | (np.diff(phase) != 0)) + 1
         bounds = np.concatenate([[0], change, [len(rec)]])
         rec_runs: list[tuple[Phase, str | None, np.ndarray]] = []

@@ -20,7 +20,7 @@ DESCRIPTION = (
 
 
 def _tests(text: str) -> tuple[int, ...]:
-    from spotting.experiments.runner import TESTS
+    from spotting.experiments import TESTS
 
     valid = ",".join(str(t) for t in TESTS)
     try:
@@ -35,7 +35,7 @@ def _tests(text: str) -> tuple[int, ...]:
 
 
 def _configs(text: str) -> tuple[str, ...]:
-    from spotting.experiments.runner import CONFIG_NAMES
+    from spotting.experiments import CONFIG_NAMES
 
     out = tuple(x.strip() for x in text.split(",") if x.strip())
     if not out or any(c not in CONFIG_NAMES for c in out):
@@ -46,7 +46,7 @@ def _configs(text: str) -> tuple[str, ...]:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    from spotting.experiments.runner import CONFIG_NAMES, TESTS, ExperimentSettings
+    from spotting.experiments import CONFIG_NAMES, TESTS, ExperimentSettings
 
     settings = ExperimentSettings()
     parser.add_argument(
@@ -139,7 +139,7 @@ def _sim_overrides(items: list[str], flag: str = "--sim") -> dict[str, object]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from spotting.experiments import runner as experiments
+    from spotting import experiments
 
     overrides = _sim_overrides(args.sim)
     sim = experiments.calibrated_sim(**overrides)
