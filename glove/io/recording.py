@@ -25,16 +25,15 @@ from __future__ import annotations
 import enum
 import json
 import os
-import zipfile
 from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from glove.atomic import atomic_write
 from glove.calibration import Calibration
 from glove.errors import CalibrationError, RecordingError
+from glove.io.archive import ArchiveSpec, read_archive, write_archive
 from glove.layout import N_SENSORS, SAMPLE_PERIOD_S
 from glove.sample import GloveSample
 
@@ -275,7 +274,6 @@ class Recording:
         if path.suffix != ".npz":
             path = path.with_name(path.name + ".npz")
         arrays = {
-            "header": np.frombuffer(json.dumps(self.header()).encode("utf-8"), dtype=np.uint8),
             "t": self.t,
             "angles": self.angles,
             "button": self.button,
@@ -285,11 +283,7 @@ class Recording:
         }
         if self.raw is not None:
             arrays["raw"] = self.raw
-        if not path.parent.is_dir():
-            raise RecordingError(f"{path}: folder {path.parent} does not exist")
-        with atomic_write(path) as f:
-            np.savez_compressed(f, **arrays)
-        return path
+        return write_archive(path, RECORDING_SPEC, arrays, RecordingError, header=self.header())
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> Recording:
@@ -355,67 +349,27 @@ def _check_header_fields(where: str, header: dict) -> None:
         )
 
 
-_REQUIRED = ("header", "t", "angles", "button", "label", "phase", "user")
+RECORDING_SPEC = ArchiveSpec(
+    name=FORMAT_NAME,
+    version=FORMAT_VERSION,
+    noun="recording",
+    required=("t", "angles", "button", "label", "phase", "user"),
+    optional=("raw",),
+)
 
 
 def load_recording(path: str | os.PathLike) -> Recording:
     """Read and validate a recording file (see the module docstring for the format)."""
     path = Path(path)
     where = str(path)
-    if not path.exists():
-        raise RecordingError(f"{where}: no such recording file")
-    if path.is_dir():
-        if path.name.endswith(".partial"):
-            raise RecordingError(
-                f"{where}: is the side folder of an interrupted recording; recover it with "
-                f"`glove-teleop info {where} --recover OUT.npz` (glove.io.recording_writer.recover_recording)"
-            )
-        raise RecordingError(f"{where}: is a folder, expected a recording file (.npz)")
-    try:
-        with open(path, "rb") as f:
-            magic = f.read(6)
-    except OSError as exc:
-        raise RecordingError(f"{where}: cannot be read ({exc})") from None
-    if not magic.startswith(b"PK"):
-        what = (
-            "an empty file"
-            if not magic
-            else "a pickle, which is refused"
-            if magic[:1] == b"\x80"
-            else "a single .npy array"
-            if magic == b"\x93NUMPY"
-            else "not a zip archive"
-        )
-        raise RecordingError(f"{where}: not a readable .npz recording ({what})")
-    try:
-        with np.load(path, allow_pickle=False) as z:
-            missing = [k for k in _REQUIRED if k not in z.files]
-            if missing:
-                raise RecordingError(
-                    f"{where}: missing array(s) {', '.join(missing)}; not a {FORMAT_NAME} file?"
-                )
-            arrays = {k: z[k] for k in z.files}
-    except RecordingError:
-        raise
-    except ValueError as exc:
-        if "pickle" in str(exc).lower():
-            raise RecordingError(
-                f"{where}: holds a pickled (object) payload, which is refused"
-            ) from None
-        raise RecordingError(f"{where}: not a readable .npz recording ({exc})") from None
-    except (OSError, zipfile.BadZipFile, EOFError) as exc:
-        raise RecordingError(f"{where}: not a readable .npz recording ({exc})") from None
-    try:
-        header = json.loads(arrays["header"].astype(np.uint8).tobytes().decode("utf-8"))
-    except (UnicodeDecodeError, json.JSONDecodeError, ValueError) as exc:
-        raise RecordingError(f"{where}: header is not UTF-8 JSON ({exc})") from None
-    if not isinstance(header, dict) or header.get("format") != FORMAT_NAME:
-        got = header.get("format") if isinstance(header, dict) else header
-        raise RecordingError(f"{where}: header format is {got!r}, expected {FORMAT_NAME!r}")
-    if header.get("version") != FORMAT_VERSION:
+    if path.is_dir() and path.name.endswith(".partial"):
         raise RecordingError(
-            f"{where}: unknown recording version {header.get('version')!r}; this build reads version {FORMAT_VERSION}"
+            f"{where}: is the side folder of an interrupted recording; recover it with "
+            f"`glove-teleop info {where} --recover OUT.npz` "
+            f"(glove.io.recording_writer.recover_recording)"
         )
+    archive = read_archive(path, RECORDING_SPEC, RecordingError)
+    header, arrays = archive.header, archive.arrays
     for k, kind in (("t", "f"), ("angles", "f"), ("label", "i"), ("phase", "u"), ("user", "i")):
         if arrays[k].dtype.kind not in (kind, "i", "u") or (
             kind == "f" and arrays[k].dtype.kind != "f"

@@ -25,6 +25,7 @@ import numpy as np
 from glove.atomic import atomic_write
 from glove.calibration import Calibration
 from glove.errors import CalibrationError, RecordingError
+from glove.io.archive import Archive, ArchiveSpec, read_archive, write_archive
 from glove.io.recording import FORMAT_NAME, FORMAT_VERSION, NO_LABEL, Phase, Recording
 from glove.layout import N_SENSORS, SAMPLE_PERIOD_S
 from glove.sample import GloveSample
@@ -33,6 +34,17 @@ logger = logging.getLogger(__name__)
 
 PARTIAL_SUFFIX = ".partial"
 HEADER_FILE = "header.json"
+
+# One chunk file: the samples of one flush, and the writer's state (class names so far, drop
+# counters) as its JSON header.
+CHUNK_SPEC = ArchiveSpec(
+    name="glove-teleop-recording-chunk",
+    version=1,
+    noun="recording chunk",
+    required=("t", "angles", "button", "label", "phase", "user"),
+    optional=("raw",),
+    compressed=False,
+)
 
 
 def partial_dir(path: str | os.PathLike) -> Path:
@@ -43,11 +55,6 @@ def partial_dir(path: str | os.PathLike) -> Path:
 
 def _npz(path: Path) -> Path:
     return path if path.suffix == ".npz" else path.with_name(path.name + ".npz")
-
-
-def _atomic_bytes(path: Path, write) -> None:
-    with atomic_write(path) as f:
-        write(f)
 
 
 class RecordingWriter:
@@ -120,10 +127,8 @@ class RecordingWriter:
         self._rows: list[tuple] = []
         self._closed = False
         self.partial.mkdir()
-        _atomic_bytes(
-            self.partial / HEADER_FILE,
-            lambda f: f.write(json.dumps(self._header, indent=1).encode()),
-        )
+        with atomic_write(self.partial / HEADER_FILE) as f:
+            f.write(json.dumps(self._header, indent=1).encode())
 
     def __len__(self) -> int:
         return self._flushed + len(self._rows)
@@ -212,21 +217,16 @@ class RecordingWriter:
             "label": np.array(label, np.int16),
             "phase": np.array(phase, np.uint8),
             "user": np.array(user, np.int32),
-            "state": np.frombuffer(
-                json.dumps(
-                    {
-                        "class_names": self.class_names,
-                        "dropped_bytes": self.dropped_bytes,
-                        "dropped_records": self.dropped_records,
-                    }
-                ).encode(),
-                np.uint8,
-            ),
         }
         if self._with_raw:
             arrays["raw"] = np.array(raw, np.uint8).reshape(n, N_SENSORS)
+        state = {
+            "class_names": self.class_names,
+            "dropped_bytes": self.dropped_bytes,
+            "dropped_records": self.dropped_records,
+        }
         path = self.partial / f"chunk-{self._chunks:06d}.npz"
-        _atomic_bytes(path, lambda f: np.savez(f, **arrays))
+        write_archive(path, CHUNK_SPEC, arrays, RecordingError, header=state)
         self._chunks += 1
         self._flushed += n
         self._rows = []
@@ -261,6 +261,17 @@ class RecordingWriter:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+def _check_state(chunk: Archive) -> None:
+    """The writer state a chunk's header carries: class names and the two drop counters."""
+    names = chunk.header.get("class_names")
+    if not isinstance(names, list) or not all(isinstance(c, str) for c in names):
+        chunk.fail(f"header class_names must be a list of strings, got {names!r:.80}")
+    for k in ("dropped_bytes", "dropped_records"):
+        v = chunk.header.get(k)
+        if type(v) is not int or v < 0:
+            chunk.fail(f"header {k} must be a non-negative integer, got {v!r:.80}")
 
 
 def recover_recording(
@@ -301,13 +312,13 @@ def recover_recording(
     bad = None
     for c in chunks:
         try:
-            with np.load(c, allow_pickle=False) as z:
-                arrays = {k: z[k] for k in z.files}
-            st = json.loads(arrays.pop("state").tobytes().decode())
+            chunk = read_archive(c, CHUNK_SPEC, RecordingError)
+            arrays, st = chunk.arrays, chunk.header
             n = arrays["t"].shape[0]
             if arrays["angles"].shape != (n, N_SENSORS):
-                raise ValueError(f"angles shape {arrays['angles'].shape}")
-        except Exception as exc:  # noqa: BLE001 - any damage ends recovery at this chunk
+                chunk.fail(f"angles shape {arrays['angles'].shape}, expected ({n}, {N_SENSORS})")
+            _check_state(chunk)
+        except RecordingError as exc:  # any damage ends recovery at this chunk
             bad = f"{c.name}: {exc}"
             logger.warning("%s: stopping at unreadable chunk %s", where, bad)
             break

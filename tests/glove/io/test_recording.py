@@ -145,7 +145,7 @@ def _bad_files(tmp_path):
     return {
         "missing array": (
             _write(tmp_path / "m.npz", **{k: v for k, v in ok.items() if k != "label"}),
-            r"m\.npz: missing array\(s\) label; not a glove-teleop-recording file\?",
+            r"m\.npz: missing array 'label'; not a glove-teleop-recording file\?",
         ),
         "wrong shape": (
             _write(tmp_path / "s.npz", **{**ok, "angles": rec.angles[:, :21]}),

@@ -1,0 +1,283 @@
+"""Versioned ``.npz`` archives: the one reader and writer behind every ``.npz`` format of the project.
+
+A format is an :class:`ArchiveSpec`: its name, its integer version, its required and optional members
+and where its header lives (:class:`HeaderStyle`). :func:`read_archive` loads a file with
+``np.load(..., allow_pickle=False)`` and checks the header and the member names; every failure, from
+a missing file to a corrupt deflate stream, becomes one exception of the caller's class naming the file
+and what was expected. :func:`write_archive` writes the header and the members atomically
+(:func:`glove.atomic.atomic_write`). What the members must hold (dtypes, shapes, meaning) stays with the
+format's own module.
+"""
+
+from __future__ import annotations
+
+import enum
+import json
+import os
+import struct
+import zipfile
+import zlib
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, NoReturn
+
+import numpy as np
+
+from glove.atomic import atomic_write
+
+HEADER_MEMBER = "header"
+FORMAT_MEMBER = "format"
+VERSION_MEMBER = "version"
+
+# Everything np.load and the zip, deflate and .npy-header parsers raise on a damaged file (found by
+# flipping and cutting bytes of valid files, tests/glove/io/test_archive.py). SyntaxError and
+# RecursionError come from the .npy header, which NumPy parses as a Python literal.
+_READ_ERRORS = (
+    OSError,
+    EOFError,
+    ValueError,
+    KeyError,
+    IndexError,
+    TypeError,
+    OverflowError,
+    MemoryError,
+    SyntaxError,
+    RecursionError,
+    NotImplementedError,
+    RuntimeError,
+    UnicodeError,
+    struct.error,
+    zlib.error,
+    zipfile.BadZipFile,
+)
+
+
+class HeaderStyle(enum.Enum):
+    """Where an archive keeps its format name and version."""
+
+    JSON = "json"
+    """A ``header`` member: UTF-8 JSON bytes (uint8) of an object with ``format`` and ``version``."""
+    SCALARS = "scalars"
+    """Two 0-d members, ``format`` (str) and ``version`` (integer); no other header fields."""
+
+
+@dataclass(frozen=True)
+class ArchiveSpec:
+    """One ``.npz`` format.
+
+    Attributes:
+        name: the ``format`` the header must carry (``"glove-teleop-recording"``).
+        version: the one version this build reads and writes.
+        noun: what the file is, for messages (``"recording"``: "no such recording file").
+        required: members every file holds (the header members are implied).
+        optional: members a file may hold; any other member is refused.
+        compressed: write with ``np.savez_compressed`` (else ``np.savez``).
+        header: where the format name and version live.
+    """
+
+    name: str
+    version: int
+    noun: str
+    required: tuple[str, ...]
+    optional: tuple[str, ...] = ()
+    compressed: bool = True
+    header: HeaderStyle = HeaderStyle.JSON
+
+    @property
+    def header_members(self) -> tuple[str, ...]:
+        if self.header is HeaderStyle.JSON:
+            return (HEADER_MEMBER,)
+        return (FORMAT_MEMBER, VERSION_MEMBER)
+
+
+@dataclass(frozen=True, eq=False)
+class Archive:
+    """A file read by :func:`read_archive`: its header and its members (header members excluded).
+
+    Attributes:
+        where: the file, as messages name it.
+        header: the JSON header object (``{"format", "version"}`` only, for ``HeaderStyle.SCALARS``).
+        arrays: the members by name.
+        spec: the format it was read as.
+        error: the exception class of the caller's format.
+    """
+
+    where: str
+    header: dict[str, Any]
+    arrays: dict[str, np.ndarray]
+    spec: ArchiveSpec
+    error: type[Exception]
+
+    def fail(self, what: str) -> NoReturn:
+        """Raise the format's error as ``"<file>: <what>"``."""
+        raise self.error(f"{self.where}: {what}")
+
+    def require(self, *names: str) -> None:
+        """Refuse the file unless it holds ``names`` (members the header makes required)."""
+        missing = [n for n in names if n not in self.arrays]
+        if missing:
+            self.fail(_missing(missing, self.spec))
+
+
+def _missing(names: list[str], spec: ArchiveSpec) -> str:
+    s = "" if len(names) == 1 else "s"
+    return f"missing array{s} {', '.join(map(repr, names))}; not a {spec.name} file?"
+
+
+def _sniff(magic: bytes) -> str | None:
+    """Why a file that does not start like a zip archive is not one (``None``: it may be a zip)."""
+    if magic.startswith(b"PK"):
+        return None
+    if not magic:
+        return "an empty file"
+    if magic[:1] == b"\x80":
+        return "a pickle, which is refused"
+    if magic == b"\x93NUMPY":
+        return "a single .npy array"
+    return "not a zip archive"
+
+
+def read_archive(path: str | os.PathLike, spec: ArchiveSpec, error: type[Exception]) -> Archive:
+    """Read ``path`` as ``spec``; every problem raises ``error("<path>: <what was expected>")``.
+
+    Checks, in order: the file exists and is a file; it is a zip archive; every member loads without
+    pickle; the header names ``spec.name`` and holds exactly the integer ``spec.version`` (``true``,
+    ``1.0`` and ``"1"`` are refused); every required member is present and no unknown one is.
+    """
+    path = Path(path)
+    where = str(path)
+
+    def fail(what: str) -> NoReturn:
+        raise error(f"{where}: {what}")
+
+    if not path.exists():
+        fail(f"no such {spec.noun} file")
+    if path.is_dir():
+        fail(f"is a folder, expected a {spec.noun} file (.npz)")
+    unreadable = f"not a readable .npz {spec.noun}"
+    try:
+        with open(path, "rb") as f:
+            why = _sniff(f.read(6))
+    except OSError as exc:
+        fail(f"cannot be read ({exc})")
+    if why is not None:
+        fail(f"{unreadable} ({why})")
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            arrays = {k: z[k] for k in z.files}
+    except ValueError as exc:
+        if "pickle" in str(exc).lower():
+            fail("holds a pickled (object) payload, which is refused")
+        fail(f"{unreadable} ({_short(exc)})")
+    except _READ_ERRORS as exc:
+        fail(f"{unreadable} ({_short(exc)})")
+    for k, v in arrays.items():
+        if not isinstance(v, np.ndarray):  # np.load hands members not named *.npy back as bytes
+            fail(f"{unreadable} (member {k!r} is not a .npy array)")
+    header = _read_header(arrays, spec, fail)
+    known = set(spec.header_members) | set(spec.required) | set(spec.optional)
+    missing = [k for k in spec.required if k not in arrays]
+    if missing:
+        fail(_missing(missing, spec))
+    unknown = sorted(k for k in arrays if k not in known)
+    if unknown:
+        s = "" if len(unknown) == 1 else "s"
+        fail(
+            f"unexpected array{s} {', '.join(map(repr, unknown))}; "
+            f"a {spec.name} version {spec.version} file holds only {', '.join(sorted(known))}"
+        )
+    for k in spec.header_members:
+        del arrays[k]
+    return Archive(where, header, arrays, spec, error)
+
+
+def _short(exc: BaseException) -> str:
+    text = str(exc) or type(exc).__name__
+    return text if len(text) <= 200 else text[:197] + "..."
+
+
+def _read_header(
+    arrays: dict[str, np.ndarray], spec: ArchiveSpec, fail: Callable[[str], NoReturn]
+) -> dict[str, Any]:
+    if spec.header is HeaderStyle.JSON:
+        if HEADER_MEMBER not in arrays:
+            fail(_missing([HEADER_MEMBER], spec))
+        raw = arrays[HEADER_MEMBER]
+        if raw.dtype != np.uint8 or raw.ndim != 1:
+            fail(f"header must be UTF-8 JSON bytes (1-D uint8), got {raw.dtype} {raw.shape}")
+        try:
+            header = json.loads(raw.tobytes().decode("utf-8"))
+        except (UnicodeDecodeError, json.JSONDecodeError, RecursionError) as exc:
+            fail(f"header is not UTF-8 JSON ({_short(exc)})")
+        if not isinstance(header, dict):
+            fail(f"header is a JSON {type(header).__name__}, expected an object naming {spec.name!r}")
+        name, version = header.get(FORMAT_MEMBER), header.get(VERSION_MEMBER)
+        if name != spec.name:
+            fail(f"header format is {name!r:.80}, expected {spec.name!r}")
+    else:
+        for k in (FORMAT_MEMBER, VERSION_MEMBER):
+            if k not in arrays or arrays[k].ndim != 0:
+                fail(f"member {k!r} missing or not a scalar; expected format {spec.name!r}")
+        fmt, ver = arrays[FORMAT_MEMBER], arrays[VERSION_MEMBER]
+        name = fmt.item()
+        if name != spec.name:
+            fail(f"member 'format' is {name!r:.80}, expected format {spec.name!r}")
+        version = ver.item()
+    # bool is an int in Python and 1.0 == 1: only a true integer names a version
+    if type(version) is not int:
+        fail(
+            f"{spec.noun} version {version!r:.40} is not an integer; "
+            f"this build reads version {spec.version}"
+        )
+    if version != spec.version:
+        fail(f"unknown {spec.noun} version {version}; this build reads version {spec.version}")
+    return header if spec.header is HeaderStyle.JSON else {"format": name, "version": version}
+
+
+def write_archive(
+    path: str | os.PathLike,
+    spec: ArchiveSpec,
+    arrays: Mapping[str, np.ndarray],
+    error: type[Exception],
+    *,
+    header: Mapping[str, Any] | None = None,
+) -> Path:
+    """Write ``arrays`` (and the header) to ``path`` atomically as ``spec``; returns the path.
+
+    ``header`` holds the format's JSON header fields (``HeaderStyle.JSON`` only); ``format`` and
+    ``version`` are put first. Raises ``error`` when the folder is missing or the header is not JSON.
+    """
+    path = Path(path)
+    if not path.parent.is_dir():
+        raise error(f"{path}: folder {path.parent} does not exist")
+    names = set(arrays)
+    known = set(spec.required) | set(spec.optional)
+    if not set(spec.required) <= names or not names <= known:
+        raise ValueError(
+            f"{spec.name}: members {sorted(names)} do not match required {list(spec.required)} "
+            f"and optional {list(spec.optional)}"
+        )
+    members: dict[str, Any] = {}
+    if spec.header is HeaderStyle.JSON:
+        fields = {FORMAT_MEMBER: spec.name, VERSION_MEMBER: spec.version}
+        for k, v in (header or {}).items():
+            if k in fields and v != fields[k]:
+                raise ValueError(f"{spec.name}: header {k} {v!r} contradicts the spec")
+            fields[k] = v
+        try:
+            text = json.dumps(fields)
+        except (TypeError, ValueError) as exc:
+            raise error(f"{path}: {spec.noun} header is not JSON-serialisable ({exc})") from None
+        members[HEADER_MEMBER] = np.frombuffer(text.encode("utf-8"), dtype=np.uint8)
+    else:
+        if header:
+            raise ValueError(f"{spec.name}: a scalar-header format has no header fields")
+        members[FORMAT_MEMBER] = np.str_(spec.name)
+        members[VERSION_MEMBER] = np.int64(spec.version)
+    members.update(arrays)
+    # looked up at call time, so a test can make the write fail midway
+    save = np.savez_compressed if spec.compressed else np.savez
+    with atomic_write(path) as f:
+        save(f, **members)
+    return path
