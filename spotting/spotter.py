@@ -6,36 +6,27 @@ nothing is sent. An accepted pattern goes to net 2 (non-gestures), which has pri
 output reaches ``reject_threshold`` the result is nothing. What survives goes through
 :class:`~spotting.min_active.MinActiveFilter`.
 
-Model file (``.npz``, read with ``allow_pickle=False``): ``header`` (UTF-8 JSON as uint8: ``format``,
-``version``, ``config``, ``gesture_classes``, ``nongesture_classes``, ``meta``), ``scaler_offset``,
-``scaler_gain``, ``net1_W1``/``_b1``/``_W2``/``_b2`` and, with net 2, ``net2_*``. Float64 throughout, so a
-load gives bit-identical outputs and decisions. Writes are atomic.
+:meth:`Spotter.save` and :meth:`Spotter.load` read and write the model file of
+:mod:`spotting.model_file`; a load gives bit-identical outputs and decisions.
 """
 
 from __future__ import annotations
 
-import json
 import os
-import zipfile
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
 
-from glove.atomic import atomic_write
 from glove.io.recording import Recording
-from glove.layout import N_SENSORS
 from glove.sample import GloveSample
 from spotting.config import SpotterConfig
-from spotting.errors import ModelFileError, SpottingError
+from spotting.errors import SpottingError
 from spotting.features import FeatureExtractor, Scaler
 from spotting.min_active import MinActiveFilter
 from spotting.mlp import MLP
+from spotting.model_file import load_spotter, save_spotter
 from spotting.spot import Spot
-
-MODEL_FORMAT = "glove-teleop-spotter"
-MODEL_VERSION = 1
-
 
 class Spotter:
     """Online two-network gesture spotter.
@@ -183,97 +174,11 @@ class Spotter:
         ]
 
     # ---------------------------------------------------------------------------------------------
-    def header(self) -> dict:
-        return {
-            "format": MODEL_FORMAT,
-            "version": MODEL_VERSION,
-            "config": self.config.to_dict(),
-            "gesture_classes": list(self.gesture_classes),
-            "nongesture_classes": list(self.nongesture_classes),
-            "meta": self.meta,
-        }
-
     def save(self, path: str | os.PathLike) -> Path:
-        """Write the model atomically (``.npz`` appended when missing); returns the path written."""
-        path = Path(path)
-        if path.suffix != ".npz":
-            path = path.with_name(path.name + ".npz")
-        if not path.parent.exists():
-            raise ModelFileError(f"{path}: folder {path.parent} does not exist")
-        try:
-            header = json.dumps(self.header())
-        except (TypeError, ValueError) as exc:
-            raise ModelFileError(f"{path}: spotter meta is not JSON-serialisable ({exc})") from None
-        arrays = {
-            "header": np.frombuffer(header.encode("utf-8"), dtype=np.uint8),
-            "scaler_offset": np.array(self.scaler.offset),
-            "scaler_gain": np.array(self.scaler.gain),
-            **self.net1.to_arrays("net1"),
-        }
-        if self.net2 is not None:
-            arrays.update(self.net2.to_arrays("net2"))
-        with atomic_write(path) as f:
-            np.savez(f, **arrays)
-        return path
+        """Write the model file atomically (:mod:`spotting.model_file`); returns the path written."""
+        return save_spotter(self, path)
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> Spotter:
-        """Read a model written by :meth:`save`; every problem is a :class:`ModelFileError` naming the file."""
-        path = Path(path)
-        where = str(path)
-        if not path.is_file():
-            raise ModelFileError(
-                f"{where}: no such model file" if not path.exists() else f"{where}: not a file"
-            )
-        if not zipfile.is_zipfile(path):  # np.load would call any non-zip file "pickled data"
-            raise ModelFileError(f"{where}: not a readable .npz model (not a zip archive)")
-        try:
-            with np.load(path, allow_pickle=False) as z:
-                arrays = {k: z[k] for k in z.files}
-        except ValueError as exc:
-            if "pickle" in str(exc).lower():
-                raise ModelFileError(
-                    f"{where}: holds a pickled (object) payload, which is refused"
-                ) from None
-            raise ModelFileError(f"{where}: not a readable .npz model ({exc})") from None
-        except (OSError, zipfile.BadZipFile, EOFError) as exc:
-            raise ModelFileError(f"{where}: not a readable .npz model ({exc})") from None
-        if "header" not in arrays:
-            raise ModelFileError(f"{where}: no 'header' array; not a {MODEL_FORMAT} file")
-        try:
-            header = json.loads(arrays["header"].astype(np.uint8).tobytes().decode("utf-8"))
-        except (UnicodeDecodeError, json.JSONDecodeError, ValueError) as exc:
-            raise ModelFileError(f"{where}: header is not UTF-8 JSON ({exc})") from None
-        if not isinstance(header, dict) or header.get("format") != MODEL_FORMAT:
-            got = header.get("format") if isinstance(header, dict) else type(header).__name__
-            raise ModelFileError(f"{where}: header format is {got!r}, expected {MODEL_FORMAT!r}")
-        if header.get("version") != MODEL_VERSION:
-            raise ModelFileError(
-                f"{where}: unknown model version {header.get('version')!r}; this build reads version {MODEL_VERSION}"
-            )
-        try:
-            config = SpotterConfig.from_dict(header.get("config"), where=f"{where}: header config")
-            scaler = Scaler(offset=arrays["scaler_offset"], gain=arrays["scaler_gain"])
-            net1 = MLP.from_arrays(arrays, "net1", where=where)
-            ng = header.get("nongesture_classes", [])
-            net2 = MLP.from_arrays(arrays, "net2", where=where) if ng else None
-            if scaler.n_features != 2 * N_SENSORS:
-                raise SpottingError(
-                    f"scaler maps {scaler.n_features} features, expected {2 * N_SENSORS}"
-                )
-            return cls(
-                net1,
-                header.get("gesture_classes", []),
-                scaler,
-                config,
-                net2,
-                ng,
-                meta=header.get("meta") or {},
-            )
-        except ModelFileError:
-            raise
-        except KeyError as exc:
-            raise ModelFileError(f"{where}: missing array {exc.args[0]!r}") from None
-        except (SpottingError, TypeError, ValueError) as exc:
-            msg = str(exc)
-            raise ModelFileError(msg if msg.startswith(where) else f"{where}: {msg}") from None
+        """Read a model file; every problem is a :class:`ModelFileError` naming the file."""
+        return load_spotter(path, cls)

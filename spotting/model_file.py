@@ -1,0 +1,96 @@
+"""The spotter's model file: a versioned ``.npz`` archive (:mod:`glove.io.archive`).
+
+Members: ``header`` (UTF-8 JSON as uint8: ``format`` = ``glove-teleop-spotter``, ``version`` = 1,
+``config``, ``gesture_classes``, ``nongesture_classes``, ``meta``), ``scaler_offset``, ``scaler_gain``,
+``net1_W1``/``_b1``/``_W2``/``_b2`` and, with net 2, ``net2_*``. Float64 throughout, so a load gives
+bit-identical outputs and decisions. Written uncompressed and atomically.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from glove.io.archive import ArchiveSpec, read_archive, write_archive
+from glove.layout import N_SENSORS
+from spotting.config import SpotterConfig
+from spotting.errors import ModelFileError, SpottingError
+from spotting.features import Scaler
+from spotting.mlp import MLP
+
+if TYPE_CHECKING:
+    from spotting.spotter import Spotter
+
+MODEL_FORMAT = "glove-teleop-spotter"
+MODEL_VERSION = 1
+
+_WEIGHTS = ("W1", "b1", "W2", "b2")
+
+MODEL_SPEC = ArchiveSpec(
+    name=MODEL_FORMAT,
+    version=MODEL_VERSION,
+    noun="model",
+    required=("scaler_offset", "scaler_gain", *(f"net1_{w}" for w in _WEIGHTS)),
+    optional=tuple(f"net2_{w}" for w in _WEIGHTS),
+    compressed=False,
+)
+
+
+def model_header(spotter: Spotter) -> dict:
+    """The JSON header of ``spotter``'s model file."""
+    return {
+        "format": MODEL_FORMAT,
+        "version": MODEL_VERSION,
+        "config": spotter.config.to_dict(),
+        "gesture_classes": list(spotter.gesture_classes),
+        "nongesture_classes": list(spotter.nongesture_classes),
+        "meta": spotter.meta,
+    }
+
+
+def save_spotter(spotter: Spotter, path: str | os.PathLike) -> Path:
+    """Write ``spotter`` atomically (``.npz`` appended when missing); returns the path written."""
+    path = Path(path)
+    if path.suffix != ".npz":
+        path = path.with_name(path.name + ".npz")
+    arrays = {
+        "scaler_offset": np.array(spotter.scaler.offset),
+        "scaler_gain": np.array(spotter.scaler.gain),
+        **spotter.net1.to_arrays("net1"),
+    }
+    if spotter.net2 is not None:
+        arrays.update(spotter.net2.to_arrays("net2"))
+    return write_archive(path, MODEL_SPEC, arrays, ModelFileError, header=model_header(spotter))
+
+
+def load_spotter(path: str | os.PathLike, cls: type[Spotter]) -> Spotter:
+    """Read a model file into a ``cls``; every problem is a :class:`ModelFileError` naming the file."""
+    archive = read_archive(path, MODEL_SPEC, ModelFileError)
+    where, header, arrays = archive.where, archive.header, archive.arrays
+    ng = header.get("nongesture_classes", [])
+    if ng:
+        archive.require(*(f"net2_{w}" for w in _WEIGHTS))
+    try:
+        config = SpotterConfig.from_dict(header.get("config"), where=f"{where}: header config")
+        scaler = Scaler(offset=arrays["scaler_offset"], gain=arrays["scaler_gain"])
+        net1 = MLP.from_arrays(arrays, "net1", where=where)
+        net2 = MLP.from_arrays(arrays, "net2", where=where) if ng else None
+        if scaler.n_features != 2 * N_SENSORS:
+            raise SpottingError(
+                f"scaler maps {scaler.n_features} features, expected {2 * N_SENSORS}"
+            )
+        return cls(
+            net1,
+            header.get("gesture_classes", []),
+            scaler,
+            config,
+            net2,
+            ng,
+            meta=header.get("meta") or {},
+        )
+    except (SpottingError, TypeError, ValueError) as exc:
+        msg = str(exc)
+        raise ModelFileError(msg if msg.startswith(where) else f"{where}: {msg}") from None
