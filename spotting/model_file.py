@@ -1,9 +1,10 @@
 """The spotter's model file: a versioned ``.npz`` archive (:mod:`glove.io.archive`).
 
 Members: ``header`` (UTF-8 JSON as uint8: ``format`` = ``glove-teleop-spotter``, ``version`` = 1,
-``config``, ``gesture_classes``, ``nongesture_classes``, ``meta``), ``scaler_offset``, ``scaler_gain``,
-``net1_W1``/``_b1``/``_W2``/``_b2`` and, with net 2, ``net2_*``. Float64 throughout, so a load gives
-bit-identical outputs and decisions. Written uncompressed and atomically.
+``config``, ``gesture_classes``, ``nongesture_classes``, ``meta``), ``scaler_offset``,
+``scaler_gain``, ``net1_W1``/``_b1``/``_W2``/``_b2`` and, with net 2, ``net2_*``. Float64
+throughout, so a load gives bit-identical outputs and decisions. Written uncompressed and
+atomically.
 """
 
 from __future__ import annotations
@@ -67,7 +68,7 @@ def save_spotter(spotter: Spotter, path: str | os.PathLike) -> Path:
 
 
 def load_spotter(path: str | os.PathLike, cls: type[Spotter]) -> Spotter:
-    """Read a model file into a ``cls``; every problem is a :class:`ModelFileError` naming the file."""
+    """Read a model file into a ``cls``; problems raise :class:`ModelFileError` naming the file."""
     archive = read_archive(path, MODEL_SPEC, ModelFileError)
     where, header, arrays = archive.where, archive.header, archive.arrays
     ng = header.get("nongesture_classes", [])

@@ -28,6 +28,7 @@ from spotting.mlp import MLP
 from spotting.model_file import load_spotter, save_spotter
 from spotting.spot import Spot
 
+
 class Spotter:
     """Online two-network gesture spotter.
 
@@ -175,7 +176,7 @@ class Spotter:
 
     # ---------------------------------------------------------------------------------------------
     def save(self, path: str | os.PathLike) -> Path:
-        """Write the model file atomically (:mod:`spotting.model_file`); returns the path written."""
+        """Write the model file atomically (:mod:`spotting.model_file`); returns its path."""
         return save_spotter(self, path)
 
     @classmethod

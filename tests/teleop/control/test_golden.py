@@ -73,5 +73,7 @@ def test_loading_something_else_says_what_was_expected(tmp_path):
         Trajectory.load(other)
     junk = tmp_path / "junk.npz"
     junk.write_bytes(b"not a zip")
-    with pytest.raises(TeleopError, match="cannot read it as .npz"):
+    with pytest.raises(
+        TeleopError, match=r"junk\.npz: not a readable \.npz trajectory \(not a zip archive\)"
+    ):
         Trajectory.load(junk)
