@@ -1,12 +1,12 @@
-"""Versioned ``.npz`` archives: the one reader and writer behind every ``.npz`` format of the project.
+"""Versioned ``.npz`` archives: the one reader and writer behind every ``.npz`` format.
 
-A format is an :class:`ArchiveSpec`: its name, its integer version, its required and optional members
-and where its header lives (:class:`HeaderStyle`). :func:`read_archive` loads a file with
+A format is an :class:`ArchiveSpec`: its name, its integer version, its required and optional
+members and where its header lives (:class:`HeaderStyle`). :func:`read_archive` loads a file with
 ``np.load(..., allow_pickle=False)`` and checks the header and the member names; every failure, from
-a missing file to a corrupt deflate stream, becomes one exception of the caller's class naming the file
-and what was expected. :func:`write_archive` writes the header and the members atomically
-(:func:`glove.atomic.atomic_write`). What the members must hold (dtypes, shapes, meaning) stays with the
-format's own module.
+a missing file to a corrupt deflate stream, becomes one exception of the caller's class naming the
+file and what was expected. :func:`write_archive` writes the header and the members atomically
+(:func:`glove.atomic.atomic_write`). What the members must hold (dtypes, shapes, meaning) stays with
+the format's own module.
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ import enum
 import json
 import os
 import struct
+import tokenize
 import zipfile
 import zlib
 from collections.abc import Callable, Mapping
@@ -32,7 +33,8 @@ VERSION_MEMBER = "version"
 
 # Everything np.load and the zip, deflate and .npy-header parsers raise on a damaged file (found by
 # flipping and cutting bytes of valid files, tests/glove/io/test_archive.py). SyntaxError and
-# RecursionError come from the .npy header, which NumPy parses as a Python literal.
+# RecursionError and tokenize.TokenError come from the .npy header, which NumPy tokenises and
+# parses as a Python literal.
 _READ_ERRORS = (
     OSError,
     EOFError,
@@ -48,6 +50,7 @@ _READ_ERRORS = (
     RuntimeError,
     UnicodeError,
     struct.error,
+    tokenize.TokenError,
     zlib.error,
     zipfile.BadZipFile,
 )
@@ -57,7 +60,7 @@ class HeaderStyle(enum.Enum):
     """Where an archive keeps its format name and version."""
 
     JSON = "json"
-    """A ``header`` member: UTF-8 JSON bytes (uint8) of an object with ``format`` and ``version``."""
+    """A ``header`` member: UTF-8 JSON bytes (uint8), an object with ``format`` and ``version``."""
     SCALARS = "scalars"
     """Two 0-d members, ``format`` (str) and ``version`` (integer); no other header fields."""
 
@@ -97,7 +100,7 @@ class Archive:
 
     Attributes:
         where: the file, as messages name it.
-        header: the JSON header object (``{"format", "version"}`` only, for ``HeaderStyle.SCALARS``).
+        header: the JSON header object (for ``HeaderStyle.SCALARS``: ``format`` and ``version``).
         arrays: the members by name.
         spec: the format it was read as.
         error: the exception class of the caller's format.
@@ -175,6 +178,8 @@ def read_archive(path: str | os.PathLike, spec: ArchiveSpec, error: type[Excepti
     for k, v in arrays.items():
         if not isinstance(v, np.ndarray):  # np.load hands members not named *.npy back as bytes
             fail(f"{unreadable} (member {k!r} is not a .npy array)")
+        if v.dtype.kind == "U" and not _valid_code_points(v):
+            fail(f"{unreadable} (member {k!r} holds characters beyond U+10FFFF)")
     header = _read_header(arrays, spec, fail)
     known = set(spec.header_members) | set(spec.required) | set(spec.optional)
     missing = [k for k in spec.required if k not in arrays]
@@ -190,6 +195,12 @@ def read_archive(path: str | os.PathLike, spec: ArchiveSpec, error: type[Excepti
     for k in spec.header_members:
         del arrays[k]
     return Archive(where, header, arrays, spec, error)
+
+
+def _valid_code_points(a: np.ndarray) -> bool:
+    """Whether a str array's UCS-4 code units are all Unicode (NumPy would fail on reading one)."""
+    units = np.dtype(np.uint32).newbyteorder(a.dtype.byteorder)
+    return bool(np.all(np.frombuffer(np.ascontiguousarray(a).tobytes(), units) <= 0x10FFFF))
 
 
 def _short(exc: BaseException) -> str:
@@ -211,7 +222,9 @@ def _read_header(
         except (UnicodeDecodeError, json.JSONDecodeError, RecursionError) as exc:
             fail(f"header is not UTF-8 JSON ({_short(exc)})")
         if not isinstance(header, dict):
-            fail(f"header is a JSON {type(header).__name__}, expected an object naming {spec.name!r}")
+            fail(
+                f"header is a JSON {type(header).__name__}, expected an object naming {spec.name!r}"
+            )
         name, version = header.get(FORMAT_MEMBER), header.get(VERSION_MEMBER)
         if name != spec.name:
             fail(f"header format is {name!r:.80}, expected {spec.name!r}")
@@ -246,7 +259,8 @@ def write_archive(
     """Write ``arrays`` (and the header) to ``path`` atomically as ``spec``; returns the path.
 
     ``header`` holds the format's JSON header fields (``HeaderStyle.JSON`` only); ``format`` and
-    ``version`` are put first. Raises ``error`` when the folder is missing or the header is not JSON.
+    ``version`` are put first. Raises ``error`` when the folder is missing or the header is not
+    JSON-serialisable.
     """
     path = Path(path)
     if not path.parent.is_dir():

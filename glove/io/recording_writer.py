@@ -263,8 +263,9 @@ class RecordingWriter:
         self.close()
 
 
-def _check_state(chunk: Archive) -> None:
-    """The writer state a chunk's header carries: class names and the two drop counters."""
+def _read_chunk(path: Path, after_t: float) -> tuple[Archive, Recording]:
+    """One chunk file, checked as a recording of its own whose time starts at or after ``after_t``."""
+    chunk = read_archive(path, CHUNK_SPEC, RecordingError)
     names = chunk.header.get("class_names")
     if not isinstance(names, list) or not all(isinstance(c, str) for c in names):
         chunk.fail(f"header class_names must be a list of strings, got {names!r:.80}")
@@ -272,6 +273,23 @@ def _check_state(chunk: Archive) -> None:
         v = chunk.header.get(k)
         if type(v) is not int or v < 0:
             chunk.fail(f"header {k} must be a non-negative integer, got {v!r:.80}")
+    a = chunk.arrays
+    try:
+        part = Recording(
+            t=a["t"],
+            angles=a["angles"],
+            button=a["button"],
+            label=a["label"],
+            phase=a["phase"],
+            user=a["user"],
+            class_names=tuple(names),
+            raw=a.get("raw"),
+        )
+    except (RecordingError, TypeError, ValueError) as exc:
+        chunk.fail(str(exc).removeprefix("recording from 'unknown': "))
+    if len(part) and part.t[0] < after_t:
+        chunk.fail(f"t starts at {part.t[0]}, before the previous chunk's end {after_t}")
+    return chunk, part
 
 
 def recover_recording(
@@ -310,22 +328,21 @@ def recover_recording(
     state = {"class_names": [], "dropped_bytes": 0, "dropped_records": 0}
     chunks = sorted(folder.glob("chunk-*.npz"))
     bad = None
+    last_t = -np.inf
     for c in chunks:
         try:
-            chunk = read_archive(c, CHUNK_SPEC, RecordingError)
-            arrays, st = chunk.arrays, chunk.header
-            n = arrays["t"].shape[0]
-            if arrays["angles"].shape != (n, N_SENSORS):
-                chunk.fail(f"angles shape {arrays['angles'].shape}, expected ({n}, {N_SENSORS})")
-            _check_state(chunk)
+            chunk, part = _read_chunk(c, last_t)
         except RecordingError as exc:  # any damage ends recovery at this chunk
             bad = f"{c.name}: {exc}"
             logger.warning("%s: stopping at unreadable chunk %s", where, bad)
             break
         for k in parts:
-            if k in arrays:
-                parts[k].append(arrays[k])
-        state = st
+            v = getattr(part, k)
+            if v is not None:
+                parts[k].append(v)
+        state = chunk.header
+        if len(part):
+            last_t = float(part.t[-1])
     n_chunks = len(parts["t"])
     raws = parts["raw"]
     try:

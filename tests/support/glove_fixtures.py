@@ -1,6 +1,12 @@
-"""Shared helpers for the glove tests: a hypothesis strategy for recordings and an exact comparison."""
+"""Shared helpers for the glove tests: a hypothesis strategy for recordings, an exact comparison,
+a small recording, and damaged copies of a file for the file-format tests."""
 
 from __future__ import annotations
+
+import io
+import zipfile
+from collections.abc import Callable, Iterator
+from pathlib import Path
 
 import numpy as np
 from hypothesis import strategies as st
@@ -86,3 +92,70 @@ def simple_recording(
         raw=raw_b if raw else None,
         meta={"seed": seed},
     )
+
+
+def damaged_copies(data: bytes, n: int, *, seed: int) -> Iterator[tuple[str, bytes]]:
+    """``n`` seeded mutants of an ``.npz`` file's bytes; yields ``(what was done, mutant)``.
+
+    A third each: the file truncated; one to three bytes of the file XOR-flipped (mostly caught by
+    the zip CRCs); one to three bytes of one member flipped, or the member truncated, and the archive
+    re-zipped with correct CRCs, so the damage reaches the ``.npy`` and JSON header parsers.
+    """
+    rng = np.random.default_rng(seed)
+    with zipfile.ZipFile(io.BytesIO(data)) as z:
+        members = {i.filename: z.read(i) for i in z.infolist()}
+    names = sorted(members)
+    for _ in range(n):
+        kind = int(rng.integers(0, 3))
+        if kind == 0:
+            cut = int(rng.integers(0, len(data)))
+            yield f"truncated to {cut} bytes", data[:cut]
+        elif kind == 1:
+            yield _flip(data, rng, "file")
+        else:
+            name = names[int(rng.integers(0, len(names)))]
+            if rng.random() < 0.25:
+                cut = int(rng.integers(0, len(members[name]) + 1))
+                what, payload = f"member {name} truncated to {cut} bytes", members[name][:cut]
+            else:
+                what, payload = _flip(members[name], rng, f"member {name}")
+            buf = io.BytesIO()
+            with zipfile.ZipFile(buf, "w") as z:
+                for k, v in members.items():
+                    z.writestr(k, payload if k == name else v)
+            yield what, buf.getvalue()
+
+
+def _flip(data: bytes, rng: np.random.Generator, what: str) -> tuple[str, bytes]:
+    buf = bytearray(data)
+    at = sorted(int(i) for i in rng.integers(0, len(data), int(rng.integers(1, 4))))
+    for i in at:
+        buf[i] ^= int(rng.integers(1, 256))
+    return f"{what}: bytes {at} flipped", bytes(buf)
+
+
+def assert_damage_is_refused(
+    data: bytes,
+    load: Callable[[Path], object],
+    error: type[Exception],
+    tmp: Path,
+    *,
+    n: int,
+    seed: int,
+) -> int:
+    """Load every mutant of ``data``: each loads or raises ``error`` naming the file; returns refusals.
+
+    Any other exception (a traceback from NumPy, zipfile, zlib or json) fails the test.
+    """
+    refused = 0
+    path = tmp / "damaged.npz"
+    for what, mutant in damaged_copies(data, n, seed=seed):
+        path.write_bytes(mutant)
+        try:
+            load(path)
+        except error as exc:
+            assert str(exc).startswith(str(path)), f"{what}: {exc}"
+            refused += 1
+        except Exception as exc:  # noqa: BLE001 - the point: nothing else may escape
+            raise AssertionError(f"{what}: {type(exc).__name__}: {exc}") from exc
+    return refused

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import zipfile
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,7 +15,12 @@ from glove.errors import RecordingError
 from glove.io.recording import FORMAT_NAME, NO_LABEL, Phase, Recording, load_recording
 from glove.layout import N_SENSORS
 from glove.sample import GloveSample
-from tests.support.glove_fixtures import assert_recordings_equal, recordings, simple_recording
+from tests.support.glove_fixtures import (
+    assert_damage_is_refused,
+    assert_recordings_equal,
+    recordings,
+    simple_recording,
+)
 
 # pickle.dumps({"t": [0.0]}) written out, so the project never imports pickle (DESIGN: no pickle anywhere).
 PICKLED_DICT = b"\x80\x04\x95\x14\x00\x00\x00\x00\x00\x00\x00}\x94\x8c\x01t\x94]\x94G\x00\x00\x00\x00\x00\x00\x00\x00as."
@@ -294,3 +300,25 @@ def test_phase_values_and_calibration_survive(tmp_path):
     back = load_recording(rec.save(tmp_path / "x.npz"))
     assert set(back.phase.tolist()) == {Phase.HOLD, Phase.TRANSITION}
     assert back.calibration == Calibration.default()
+
+
+def test_damaged_recording_files_raise_recording_error(tmp_path):
+    data = simple_recording(30, seed=7).save(tmp_path / "good.npz").read_bytes()
+    refused = assert_damage_is_refused(
+        data, load_recording, RecordingError, tmp_path, n=400, seed=2024
+    )
+    assert refused > 300
+
+
+def test_a_recording_written_before_the_archive_helper_loads_as_before():
+    # tests/glove/io/data/recording_v1.npz was written by the code before glove.io.archive
+    # (simple_recording(20, seed=4).save(...)); reading it and writing it again gives the same bytes.
+    path = Path(__file__).parent / "data" / "recording_v1.npz"
+    rec = load_recording(path)
+    assert_recordings_equal(rec, simple_recording(20, seed=4))
+
+
+def test_resaving_an_old_recording_gives_the_same_bytes(tmp_path):
+    path = Path(__file__).parent / "data" / "recording_v1.npz"
+    again = load_recording(path).save(tmp_path / "again.npz")
+    assert again.read_bytes() == path.read_bytes()

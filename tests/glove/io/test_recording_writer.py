@@ -10,8 +10,18 @@ import pytest
 
 from glove.errors import RecordingError
 from glove.io.recording import Phase, load_recording
-from glove.io.recording_writer import RecordingWriter, partial_dir, recover_recording
-from tests.support.glove_fixtures import assert_recordings_equal, simple_recording
+from glove.io.archive import read_archive
+from glove.io.recording_writer import (
+    CHUNK_SPEC,
+    RecordingWriter,
+    partial_dir,
+    recover_recording,
+)
+from tests.support.glove_fixtures import (
+    assert_recordings_equal,
+    damaged_copies,
+    simple_recording,
+)
 
 
 def _fill(w: RecordingWriter, rec, n=None):
@@ -179,3 +189,31 @@ def test_discard_removes_the_side_folder_and_writes_nothing(tmp_path):
     _fill(w, simple_recording(5))
     w.discard()
     assert list(tmp_path.iterdir()) == [] and w.closed
+
+
+def test_a_damaged_chunk_ends_recovery_there_and_never_raises(tmp_path):
+    rec = simple_recording(30)
+    w = RecordingWriter(tmp_path / "r.npz", chunk_samples=10, class_names=rec.class_names)
+    _fill(w, rec)
+    last = w.partial / "chunk-000002.npz"
+    good = last.read_bytes()
+    kept = set()
+    for what, mutant in damaged_copies(good, 300, seed=7):
+        last.write_bytes(mutant)
+        got = recover_recording(w.partial)  # a damaged chunk is logged and skipped, never raised
+        assert len(got) in (20, 30), what
+        assert np.array_equal(got.angles[:20], rec.angles[:20]), what
+        kept.add(len(got))
+    assert kept == {20, 30}
+    last.write_bytes(good)
+    assert_recordings_equal(recover_recording(w.partial), recover_recording(w.partial))
+    w.discard()
+
+
+def test_chunk_files_are_versioned_archives(tmp_path):
+    w = RecordingWriter(tmp_path / "r.npz", chunk_samples=5)
+    _fill(w, simple_recording(5))
+    chunk = read_archive(w.partial / "chunk-000000.npz", CHUNK_SPEC, RecordingError)
+    assert chunk.header["format"] == "glove-teleop-recording-chunk" and chunk.header["version"] == 1
+    assert chunk.header["class_names"] == ["fist"] and len(chunk.arrays["t"]) == 5
+    w.discard()
