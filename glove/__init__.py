@@ -22,7 +22,7 @@ from glove.sim.handshapes import PAPER_GESTURES, TEST4_GESTURES, HandShape, load
 from glove.sim.scripts import Script, Step, script_by_name
 from glove.sim.simulated import SimConfig, SimulatedGlove, make_users, simulate, simulate_session
 from glove.sim.synthetic_user import SyntheticUser
-from glove.source import GloveSource, SourceClosedError
+from glove.source import GloveSource, GloveStream, SourceClosedError
 
 __all__ = [
     "CHANNELS",
@@ -37,6 +37,7 @@ __all__ = [
     "GloveError",
     "GloveSample",
     "GloveSource",
+    "GloveStream",
     "GloveTimeoutError",
     "GloveValueError",
     "Phase",

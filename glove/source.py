@@ -1,9 +1,11 @@
-"""``GloveSource``: the interface of every glove stream (serial, replay, simulated)."""
+"""What a glove stream is: ``GloveStream``, the contract a consumer relies on, and ``GloveSource``,
+the base class every stream of this package (serial, replay, simulated) is built on."""
 
 from __future__ import annotations
 
 import abc
 from collections.abc import Iterator
+from typing import Protocol, runtime_checkable
 
 from glove.errors import GloveError
 from glove.sample import GloveSample
@@ -11,6 +13,29 @@ from glove.sample import GloveSample
 
 class SourceClosedError(GloveError):
     """A sample was asked of a source after ``close()``."""
+
+
+@runtime_checkable
+class GloveStream(Protocol):
+    """What a consumer (the session, the spotter's runner, a recorder) may rely on of a glove source.
+
+    Iterating yields :class:`GloveSample` objects with non-decreasing ``t`` from the sample clock;
+    a finite stream ends with ``StopIteration``. ``period_s`` is the nominal sample period [s].
+    ``close()`` releases the source and is idempotent; a ``with`` block closes it on exit. Any
+    object with these members is a glove source; :class:`GloveSource` is the usual way to build one.
+    """
+
+    period_s: float
+
+    def __iter__(self) -> Iterator[GloveSample]: ...
+
+    def __next__(self) -> GloveSample: ...
+
+    def close(self) -> None: ...
+
+    def __enter__(self) -> GloveStream: ...
+
+    def __exit__(self, *exc: object) -> None: ...
 
 
 class GloveSource(abc.ABC):

@@ -19,7 +19,8 @@ from glove.cyberglove.emulator import CyberGloveEmulator, default_raw
 from glove.io.replay import ReplaySource
 from glove.layout import N_SENSORS
 from glove.sample import GloveSample
-from glove.source import GloveSource, SourceClosedError
+from glove.sim.simulated import SimulatedGlove
+from glove.source import GloveSource, GloveStream, SourceClosedError
 
 MIN_SAMPLES = 50
 _CLEANUPS: list = []
@@ -83,6 +84,7 @@ def factory(request):
 def test_is_a_glove_source_with_a_positive_period(factory, tmp_path):
     with factory(tmp_path) as src:
         assert isinstance(src, GloveSource)
+        assert isinstance(src, GloveStream)  # the consumer's contract (typing.Protocol)
         assert math.isfinite(src.period_s) and src.period_s > 0
         assert not src.closed
 
@@ -131,3 +133,67 @@ def test_two_sources_from_one_factory_give_identical_streams(factory, tmp_path):
     with factory(tmp_path) as b:
         second = _drain(b)
     assert first == second
+
+
+def _first_sample(stream: GloveStream) -> GloveSample:
+    """A consumer typed against the protocol only (mypy checks the sources below against it)."""
+    with stream:
+        return next(iter(stream))
+
+
+def test_the_protocol_is_what_a_consumer_relies_on(tmp_path):
+    for param in SOURCE_FACTORIES:
+        (make,) = param.values
+        assert isinstance(_first_sample(make(tmp_path)), GloveSample)
+
+
+def _sources_are_streams(
+    a: ReplaySource, b: CyberGloveII, c: SimulatedGlove
+) -> tuple[GloveStream, GloveStream, GloveStream]:
+    """Never called: mypy checks here that every source class satisfies the protocol."""
+    return a, b, c
+
+
+class _DuckSource:
+    """A source that is not a GloveSource but has every member the protocol names."""
+
+    period_s = 0.015
+
+    def __init__(self) -> None:
+        self._left = 3
+
+    def __iter__(self) -> _DuckSource:
+        return self
+
+    def __next__(self) -> GloveSample:
+        if not self._left:
+            raise StopIteration
+        self._left -= 1
+        return GloveSample(0.015 * (3 - self._left), np.zeros(N_SENSORS), False)
+
+    def close(self) -> None:
+        self._left = 0
+
+    def __enter__(self) -> _DuckSource:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+class _NoClose:
+    period_s = 0.015
+
+    def __iter__(self):
+        return iter(())
+
+    def __next__(self) -> GloveSample:
+        raise StopIteration
+
+
+def test_the_protocol_accepts_any_object_with_its_members_and_only_those():
+    duck: GloveStream = _DuckSource()
+    assert isinstance(duck, GloveStream) and not isinstance(duck, GloveSource)
+    assert _first_sample(duck).t == pytest.approx(0.015)
+    assert not isinstance(_NoClose(), GloveStream)
+    assert not isinstance(iter([]), GloveStream)
