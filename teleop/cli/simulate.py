@@ -138,7 +138,7 @@ def run(args) -> int:
             f"script {script.name} ({len(script)} steps per user), seed {args.seed}"
         )
     if args.stats:
-        from glove.sim.spread_fit import format_table, ratios, real_spreads, simulated_spreads
+        from glove.sim.spreads import format_table, ratios, real_spreads, simulated_spreads
 
         real = real_spreads(args.data)
         sim = simulated_spreads(config, seed=args.seed)

@@ -1,4 +1,4 @@
-"""spread_fit: the statistics, the analytic fit and the shipped fit file against the real UC2017 data."""
+"""spreads and spread_fit: the statistics, the analytic fit and the shipped fit file against the real UC2017 data."""
 
 import json
 from importlib import resources
@@ -10,7 +10,7 @@ from glove.errors import DatasetError
 from glove.io.recording import Phase, Recording
 from glove.layout import N_SENSORS
 from glove.sim.config import SimConfig
-from glove.sim.spread_fit import hold_snapshots, spread_table
+from glove.sim.spreads import hold_snapshots, spread_table
 
 
 def test_spread_table_of_an_additive_model():
@@ -61,7 +61,8 @@ def test_hold_snapshots_are_the_middle_of_each_hold():
 
 
 def test_fit_tails_recovers_a_known_mixture():
-    from glove.sim.spread_fit import fit_tails, spread_table
+    from glove.sim.spread_fit import fit_tails
+    from glove.sim.spreads import spread_table
 
     rng = np.random.default_rng(0)
     n_users, n_classes, n = 6, 10, 400
@@ -74,7 +75,8 @@ def test_fit_tails_recovers_a_known_mixture():
 
 
 def test_shipped_fit_is_what_the_real_data_gives_with_the_current_defaults():
-    from glove.sim.spread_fit import ASSUMED_FIELDS, base_config, fit_document, real_spreads
+    from glove.sim.spread_fit import ASSUMED_FIELDS, base_config, fit_document
+    from glove.sim.spreads import real_spreads
 
     shipped = json.loads(resources.files("glove.sim").joinpath("data/uc2017_fit.json").read_text())
     assert shipped["assumed"] == {k: getattr(SimConfig(), k) for k in ASSUMED_FIELDS}, (
@@ -86,7 +88,7 @@ def test_shipped_fit_is_what_the_real_data_gives_with_the_current_defaults():
 
 def test_simulated_spreads_are_within_a_factor_1_5_of_the_real_ones_for_most_channels():
     from glove.layout import CHANNEL_NAMES
-    from glove.sim.spread_fit import ratios, real_spreads, simulated_spreads
+    from glove.sim.spreads import ratios, real_spreads, simulated_spreads
 
     real = real_spreads()
     assert real.n_users == 6 and real.n_classes == 24
