@@ -19,8 +19,8 @@ def atomic_write(
 ) -> Iterator[IO]:
     """Open a temporary file beside ``path``; on success fsync it and rename it over ``path``.
 
-    On any exception (including KeyboardInterrupt) the temporary file is removed and ``path`` is left as
-    it was, so readers only ever see the old file or the whole new one.
+    On any exception (including KeyboardInterrupt) the temporary file is removed and ``path`` is
+    left as it was, so readers only ever see the old file or the whole new one.
     """
     path = Path(path)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")

@@ -1,7 +1,7 @@
 """``Calibration``: per-channel gain and offset between raw CyberGlove bytes and degrees.
 
-``angle_deg = gain_deg_per_count * raw + offset_deg``. A CyberGlove II reports each sensor as one byte,
-1–255 (0 is the record terminator and never occurs in data).
+``angle_deg = gain_deg_per_count * raw + offset_deg``. A CyberGlove II reports each sensor as one
+byte, 1–255 (0 is the record terminator and never occurs in data).
 """
 
 from __future__ import annotations
@@ -68,7 +68,7 @@ class Calibration:
 
     @classmethod
     def default(cls) -> Calibration:
-        """Raw 1 maps to each channel's lower range end, raw 255 to its upper end (:mod:`glove.layout`)."""
+        """Raw 1 maps to each channel's lower range end, raw 255 to its upper one (glove.layout)."""
         gain = (RANGE_HI_DEG - RANGE_LO_DEG) / (RAW_MAX - RAW_MIN)
         return cls(gain, RANGE_LO_DEG - gain * RAW_MIN, "default")
 

@@ -1,4 +1,5 @@
-"""Exceptions of the ``glove`` package: one base, specific subclasses, messages that say what was expected."""
+"""Exceptions of the ``glove`` package: one base, specific subclasses, messages that say what was
+expected."""
 
 from __future__ import annotations
 

@@ -1,8 +1,9 @@
 """The CyberGlove II sensor layout: 22 channels in the device's order, with plausible joint ranges.
 
-The order is the one the device reports (CyberGlove II manual; the same order as the UC2017 dataset's
-columns ``s01``–``s22``). Ranges are anatomical joint ranges in degrees, used for the default calibration,
-for clipping simulated hands and for sanity checks; they are not a property of the sensor.
+The order is the one the device reports (CyberGlove II manual; the same order as the UC2017
+dataset's columns ``s01``–``s22``). Ranges are anatomical joint ranges in degrees, used for the
+default calibration, for clipping simulated hands and for sanity checks; they are not a property of
+the sensor.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""``GloveSample``: one glove record in degrees, the contract between every source and the spotter."""
+"""``GloveSample``: one glove record in degrees, the contract between every source and spotter."""
 
 from __future__ import annotations
 

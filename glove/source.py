@@ -17,7 +17,7 @@ class SourceClosedError(GloveError):
 
 @runtime_checkable
 class GloveStream(Protocol):
-    """What a consumer (the session, the spotter's runner, a recorder) may rely on of a glove source.
+    """What a consumer (the session, a spotter's runner, a recorder) may rely on of a source.
 
     Iterating yields :class:`GloveSample` objects with non-decreasing ``t`` from the sample clock;
     a finite stream ends with ``StopIteration``. ``period_s`` is the nominal sample period [s].
@@ -41,9 +41,9 @@ class GloveStream(Protocol):
 class GloveSource(abc.ABC):
     """An iterator of :class:`GloveSample`, with ``close()`` and context-manager use.
 
-    Subclasses implement :meth:`_next_sample` (return the next sample or raise ``StopIteration``) and,
-    when they hold resources, :meth:`_close`. Timestamps are non-decreasing and come from the sample
-    clock. ``period_s`` is the nominal sample period.
+    Subclasses implement :meth:`_next_sample` (return the next sample or raise ``StopIteration``)
+    and, when they hold resources, :meth:`_close`. Timestamps are non-decreasing and come from the
+    sample clock. ``period_s`` is the nominal sample period.
     """
 
     period_s: float = 0.015

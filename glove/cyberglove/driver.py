@@ -1,20 +1,20 @@
 """``CyberGloveII``: the serial CyberGlove II as a :class:`GloveSource` (pyserial).
 
-On open the driver stops any running stream, sets the period (``t w1 w2\\r``), enables the status byte
-(``u 1\\r``) and polls once (``G``) to check that a glove answers; then it starts streaming (``S``).
-Records are parsed by :class:`~glove.cyberglove.protocol.RecordParser` (resynchronising after garbage
-or torn records), converted with the user's :class:`Calibration` and stamped with the device clock:
-``t = n * period_s`` where ``n`` counts the records the glove sent, including the ones lost as torn —
-never the wall clock. The wall clock is only used for timeouts.
+On open the driver stops any running stream, sets the period (``t w1 w2\\r``), enables the status
+byte (``u 1\\r``) and polls once (``G``) to check that a glove answers; then it starts streaming
+(``S``). Records are parsed by :class:`~glove.cyberglove.protocol.RecordParser` (resynchronising
+after garbage or torn records), converted with the user's :class:`Calibration` and stamped with the
+device clock: ``t = n * period_s`` where ``n`` counts the records the glove sent, including the ones
+lost as torn — never the wall clock. The wall clock is only used for timeouts.
 
 Failures raise within the timeout, never hang:
 
 * the port does not exist or cannot be opened → :class:`SerialGloveError`;
-* no answer to the start-up poll, or no record ``timeout_s`` after the next one was due (a device that
-  stopped answering, or bytes that never make a record) → :class:`GloveTimeoutError`;
+* no answer to the start-up poll, or no record ``timeout_s`` after the next one was due (a device
+  that stopped answering, or bytes that never make a record) → :class:`GloveTimeoutError`;
 * the port vanishes mid-stream (cable pulled) → :class:`SerialGloveError`;
-* an error reply (``eg`` glove not plugged in, ``e?`` unknown command, ``es`` sampling too fast) or a
-  record whose status byte says the glove is unplugged → :class:`SerialGloveError`.
+* an error reply (``eg`` glove not plugged in, ``e?`` unknown command, ``es`` sampling too fast) or
+  a record whose status byte says the glove is unplugged → :class:`SerialGloveError`.
 """
 
 from __future__ import annotations
@@ -211,31 +211,33 @@ class CyberGloveII(GloveSource):
             data = self._ser.read(self._ser.in_waiting or 0)  # last look before giving up
         except (serial.SerialException, OSError) as exc:
             raise SerialGloveError(
-                f"serial port {self.port!r} lost while waiting for {waiting_for} ({exc}); cable pulled?"
+                f"serial port {self.port!r} lost while waiting for {waiting_for} ({exc}); cable "
+                "pulled?"
             ) from None
         if data:
             return data
         raise GloveTimeoutError(
-            f"no answer from the glove on {self.port!r} to {waiting_for} within {self.timeout_s:g} s; "
-            "is it switched on, connected and at 115200 baud?"
+            f"no answer from the glove on {self.port!r} to {waiting_for} within {self.timeout_s:g} "
+            "s; is it switched on, connected and at 115200 baud?"
             if waiting_for.startswith("the start")
-            else f"glove on {self.port!r} stopped sending: no record within {self.timeout_s:g} s of the next "
-            f"one being due (after {self.samples_read} samples); cable pulled or glove switched off?"
+            else f"glove on {self.port!r} stopped sending: no record within {self.timeout_s:g} s "
+            f"of the next one being due (after {self.samples_read} samples); cable pulled or glove "
+            "switched off?"
         )
 
     def _no_records(self, waiting_for: str) -> GloveTimeoutError:
         """Bytes keep arriving but none makes a record: a wrong baud rate or another device."""
         return GloveTimeoutError(
-            f"serial port {self.port!r} sends bytes but no valid CyberGlove II record came for {waiting_for} "
-            f"within {self.timeout_s:g} s ({self._parser.dropped_bytes} bytes dropped); wrong baud rate, or "
-            "not a CyberGlove II?"
+            f"serial port {self.port!r} sends bytes but no valid CyberGlove II record came for "
+            f"{waiting_for} within {self.timeout_s:g} s ({self._parser.dropped_bytes} bytes "
+            "dropped); wrong baud rate, or not a CyberGlove II?"
         )
 
     def _check_plugged(self, rec: RawRecord) -> None:
         if not rec.plugged:
             raise SerialGloveError(
-                f"serial port {self.port!r}: status byte {rec.status:#04x} says the glove is not plugged in to "
-                "its interface; plug the glove in and start again"
+                f"serial port {self.port!r}: status byte {rec.status:#04x} says the glove is not "
+                "plugged in to its interface; plug the glove in and start again"
             )
 
     # ---------------------------------------------------------------------------------- the stream

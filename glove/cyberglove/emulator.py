@@ -4,8 +4,8 @@ The emulator owns the master side of an ``os.openpty()`` pair and serves it from
 opens :attr:`CyberGloveEmulator.port` (the slave's path, e.g. ``/dev/pts/7``) with pyserial as if it
 were the glove's USB serial port. It implements the commands of :mod:`glove.cyberglove.protocol`
 (``G``, ``S``, ``0x03``, ``t w1 w2\\r``, ``u 0|1\\r``; anything else is answered ``e?``) and can
-misbehave on cue: garbage between records, torn records, error replies, a glove unplugged (``eg``), a
-device that stops answering, a cable pulled (the pty hung up).
+misbehave on cue: garbage between records, torn records, error replies, a glove unplugged (``eg``),
+a device that stops answering, a cable pulled (the pty hung up).
 
 Example::
 
@@ -13,9 +13,9 @@ Example::
         with CyberGloveII(emu.port) as glove:
             for sample in glove: ...
 
-Records are drawn in order from ``raw``; a poll (``G``) answers with the record the stream would send
-next without consuming it, so a driver's start-up poll does not shift the stream. The power-on state is
-the status byte off and a 15 ms period.
+Records are drawn in order from ``raw``; a poll (``G``) answers with the record the stream would
+send next without consuming it, so a driver's start-up poll does not shift the stream. The power-on
+state is the status byte off and a 15 ms period.
 """
 
 from __future__ import annotations
@@ -60,10 +60,10 @@ class CyberGloveEmulator:
     Args:
         raw: (N, 22) raw sensor bytes, 1–255, streamed in order (default :func:`default_raw`).
         buttons: (N,) wrist-button states (default all released).
-        realtime: pace streamed records at the commanded period; ``False`` sends them as fast as the pty
-            takes them (the timestamps a driver derives from the device clock are the same).
-        loop: after the last record start again at the first; otherwise the stream ends (the emulator
-            stays connected and silent, as a glove whose host stopped reading would look).
+        realtime: pace streamed records at the commanded period; ``False`` sends them as fast as the
+            pty takes them (the timestamps a driver derives from the device clock are the same).
+        loop: after the last record start again at the first; otherwise the stream ends (the
+            emulator stays connected and silent, as a glove whose host stopped reading would look).
         garbage: record index → bytes sent just before that record.
         torn: indices of records sent torn (only their first half), i.e. lost.
         errors: record index → an error reply (e.g. ``b"e?"``) sent just before that record.
@@ -73,8 +73,8 @@ class CyberGloveEmulator:
         pull_cable_after: after this many streamed records the pty is hung up (master closed).
         status_unplugged_after: from this streamed record on, the status byte's bit 0 (glove plugged
             in) is clear while the records keep coming.
-        babble_after: after this many streamed records only garbage is sent, endlessly (a device at the
-            wrong baud rate looks like this).
+        babble_after: after this many streamed records only garbage is sent, endlessly (a device at
+            the wrong baud rate looks like this).
     """
 
     def __init__(
@@ -399,21 +399,21 @@ class CyberGloveEmulator:
 
 
 def clean_garbage(rng: np.random.Generator, n: int) -> bytes:
-    """``n`` random bytes that can never start a record or an error reply (no ``S``, ``G``, ``e``)."""
+    """``n`` random bytes that can never start a record or an error reply (no S, G or e)."""
     pool = np.array([b for b in range(256) if b not in b"SGe"], np.uint8)
     return rng.choice(pool, n).tobytes()
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m glove.cyberglove.emulator``: serve an emulated glove on a pty and print its port."""
+    """``python -m glove.cyberglove.emulator``: serve an emulated glove on a pty, print its port."""
     import argparse
     import signal
     import sys
 
     p = argparse.ArgumentParser(
         prog="python -m glove.cyberglove.emulator",
-        description="Emulate a CyberGlove II on a pseudo-terminal; prints the port to open, serves until "
-        "the stream has been sent (or until Ctrl-C with --loop).",
+        description="Emulate a CyberGlove II on a pseudo-terminal; prints the port to open, serves "
+        "until the stream has been sent (or until Ctrl-C with --loop).",
     )
     p.add_argument("--records", type=int, default=10_000, help="records to stream (default 10000)")
     p.add_argument("--realtime", action="store_true", help="pace records at the commanded period")
@@ -460,7 +460,8 @@ def main(argv: list[str] | None = None) -> int:
         except KeyboardInterrupt:
             pass
     print(
-        f"sent {emu.records_sent} records, {emu.torn_sent} torn, {emu.garbage_bytes_sent} garbage bytes",
+        f"sent {emu.records_sent} records, {emu.torn_sent} torn, {emu.garbage_bytes_sent} garbage "
+        "bytes",
         file=sys.stderr,
     )
     return 0

@@ -3,18 +3,20 @@
 Link: 115200 baud, 8N1. Commands (host → glove):
 
 * ``G``: poll one record; reply ``G`` + 22 sensor bytes (+ status byte) + ``0x00``.
-* ``S``: stream records at the sample period, each ``S`` + 22 sensor bytes (+ status byte) + ``0x00``,
-  until the host sends ``0x03``.
+* ``S``: stream records at the sample period, each ``S`` + 22 sensor bytes (+ status byte) +
+  ``0x00``, until the host sends ``0x03``.
 * ``t w1 w2\\r``: set the period to ``w1 * w2 / 115200`` s (15 ms is ``t 1728 1\\r``).
-* ``u 1\\r`` / ``u 0\\r``: include / omit the status byte (bit 0 glove plugged in, bit 1 wrist button).
+* ``u 1\\r`` / ``u 0\\r``: include / omit the status byte (bit 0 glove plugged in, bit 1 wrist
+  button).
 
 Sensor bytes are 1–255: ``0x00`` only ever ends a record. Errors arrive as ``e`` + a code: ``e?``
 unknown command, ``eg`` glove not plugged in, ``es`` sampling too fast.
 
 :class:`RecordParser` turns arbitrary chunks of received bytes into :class:`RawRecord` and
-:class:`ErrorReply` events. It frames records by their fixed length and checks that no sensor byte is 0
-and that the terminator is; a candidate that fails is a torn record or garbage: its header byte is
-dropped and the scan resumes at the very next byte, so a real record hidden inside a torn one is found.
+:class:`ErrorReply` events. It frames records by their fixed length and checks that no sensor byte
+is 0 and that the terminator is; a candidate that fails is a torn record or garbage: its header byte
+is dropped and the scan resumes at the very next byte, so a real record hidden inside a torn one is
+found.
 
 Counting (cumulative attributes):
 
@@ -191,8 +193,8 @@ class RecordParser:
         self.bytes_fed = 0
         self._buf = bytearray()
         self._gap_failed = False
-        # Bytes up to this offset in _buf were examined by a failed record candidate; an 'e' there is a
-        # sensor value of a torn record, not an error reply.
+        # Bytes up to this offset in _buf were examined by a failed record candidate; an 'e' there
+        # is a sensor value of a torn record, not an error reply.
         self._tainted = 0
 
     @property
@@ -201,7 +203,7 @@ class RecordParser:
         return len(self._buf)
 
     def feed(self, data: bytes) -> list[RawRecord | ErrorReply]:
-        """Parse ``data`` (appended to any pending bytes) and return the complete events, in order."""
+        """Parse ``data`` (appended to any pending bytes); return the complete events, in order."""
         self.bytes_fed += len(data)
         buf = self._buf
         buf += data

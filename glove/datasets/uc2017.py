@@ -1,22 +1,25 @@
-"""Import of the UC2017 static-gesture dataset (SG24, CyberGlove II, users 1–6) into labelled arrays.
+"""Import of the UC2017 static-gesture dataset (SG24, CyberGlove II, users 1–6) into labelled
+arrays.
 
-The CSV (shipped as ``glove/datasets/data/uc2017/sg24_users1-6.csv``, see its README and LICENSE) has a header line
-``user,gesture,s01,...,s22`` and one isolated hand-shape snapshot per row: the user id (1–6), the class
-id (1–24; the dataset treats 1–18 as gestures and 19–24 as non-gestures) and the 22 raw sensor bytes.
+The CSV (shipped as ``glove/datasets/data/uc2017/sg24_users1-6.csv``, see its README and LICENSE)
+has a header line ``user,gesture,s01,...,s22`` and one isolated hand-shape snapshot per row: the
+user id (1–6), the class id (1–24; the dataset treats 1–18 as gestures and 19–24 as non-gestures)
+and the 22 raw sensor bytes.
 
 Two choices made here, since the dataset carries no true angles and no calibration:
 
 * **Per-user calibration.** For each user and channel the robust raw range — the 2nd and 98th
-  percentiles over all of that user's rows — is mapped linearly onto the channel's plausible joint range
-  of :mod:`glove.layout` (2nd percentile → ``lo_deg``, 98th → ``hi_deg``). This normalises the
-  person-to-person differences in counts per degree; the resulting "degrees" are comparable across users
-  but are not goniometer-true. A channel whose robust range is narrower than
-  :data:`MIN_RANGE_COUNTS` counts for a user (an almost constant sensor) falls back to the default gain
-  (:meth:`Calibration.default`), centred on that user's median, so it never blows small noise up.
-* **Raw value 0.** The CSV holds a few zeros (e.g. row 1, ``s17``) although the serial protocol never
-  sends 0 (``0x00`` ends a record). They are **clipped to 1** (the smallest byte a sensor reports), both in
-  ``raw`` and before calibration, so the data can be replayed through the serial emulator; the number of
-  clipped values is kept in :attr:`UC2017Data.zeros_clipped`.
+  percentiles over all of that user's rows — is mapped linearly onto the channel's plausible joint
+  range of :mod:`glove.layout` (2nd percentile → ``lo_deg``, 98th → ``hi_deg``). This normalises the
+  person-to-person differences in counts per degree; the resulting "degrees" are comparable across
+  users but are not goniometer-true. A channel whose robust range is narrower than
+  :data:`MIN_RANGE_COUNTS` counts for a user (an almost constant sensor) falls back to the default
+  gain (:meth:`Calibration.default`), centred on that user's median, so it never blows small noise
+  up.
+* **Raw value 0.** The CSV holds a few zeros (e.g. row 1, ``s17``) although the serial protocol
+  never sends 0 (``0x00`` ends a record). They are **clipped to 1** (the smallest byte a sensor
+  reports), both in ``raw`` and before calibration, so the data can be replayed through the serial
+  emulator; the number of clipped values is kept in :attr:`UC2017Data.zeros_clipped`.
 """
 
 from __future__ import annotations
@@ -152,7 +155,8 @@ def load_uc2017(path: str | os.PathLike | None = None) -> UC2017Data:
         path: the CSV; :func:`default_path` when ``None``.
 
     Raises:
-        DatasetError: the file is missing, empty, or a cell is malformed (naming file, line and column).
+        DatasetError: the file is missing, empty, or a cell is malformed (naming file, line and
+            column).
     """
     path = Path(path) if path is not None else default_path()
     try:
@@ -171,8 +175,9 @@ def load_uc2017(path: str | os.PathLike | None = None) -> UC2017Data:
         pairs = enumerate(zip(header, HEADER, strict=False))
         bad = next((i for i, (a, b) in pairs if a != b), min(len(header), len(HEADER)))
         got = header[bad] if bad < len(header) else "<missing>"
+        want = HEADER[bad] if bad < len(HEADER) else "<end>"
         raise DatasetError(
-            f"{path}, line 1, column {bad + 1}: header expected {HEADER[bad] if bad < len(HEADER) else '<end>'!r}, "
+            f"{path}, line 1, column {bad + 1}: header expected {want!r}, "
             f"got {got!r} (expected {','.join(HEADER)})"
         )
     body = [
@@ -213,7 +218,8 @@ def load_uc2017(path: str | os.PathLike | None = None) -> UC2017Data:
 
 
 def class_names() -> tuple[str, ...]:
-    """The recording class names for the 24 classes: ``"1"`` … ``"24"`` (label index = class id − 1)."""
+    """The recording class names for the 24 classes: ``"1"`` … ``"24"`` (label index = class id −
+    1)."""
     return tuple(str(c) for c in range(1, N_CLASSES + 1))
 
 
@@ -221,11 +227,10 @@ def to_recording(data: UC2017Data) -> Recording:
     """The snapshots as a :class:`Recording`, one sample per row, in file order.
 
     The snapshots are not a stream: ``t`` is a 15 ms grid only so the file is a valid recording, and
-    ``meta["kind"] == "snapshots"`` says so. Labels are the class names ``"1"``–``"24"``, every phase is
-    HOLD, ``user`` is the dataset's user id, ``raw`` the (clipped) bytes. Each user's calibration is in
-    ``meta["calibrations"]``; the recording's own ``calibration`` is that user's when there is one user,
-    otherwise the default (the angles are already per-user calibrated).
-    """
+    ``meta["kind"] == "snapshots"`` says so. Labels are the class names ``"1"``–``"24"``, every
+    phase is HOLD, ``user`` is the dataset's user id, ``raw`` the (clipped) bytes. Each user's
+    calibration is in ``meta["calibrations"]``; the recording's own ``calibration`` is that user's
+    when there is one user, otherwise the default (the angles are already per-user calibrated)."""
     n = len(data)
     users = data.users
     calibration = data.calibrations[users[0]] if len(users) == 1 else Calibration.default()

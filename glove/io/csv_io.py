@@ -2,15 +2,16 @@
 
 Layout (UTF-8, comma-separated, CRLF line ends, one sample per row)::
 
-    # glove-teleop-recording {"format": ..., "version": 1, "class_names": [...], "calibration": {...}, ...}
+    # glove-teleop-recording {"format": ..., "version": 1, "class_names": [...], ...}
     t_s,thumb_rot_deg,...,wrist_yaw_deg,button,label,phase,user[,raw_thumb_rot,...,raw_wrist_yaw]
     0.0,12.5,...,0,open,HOLD,1[,40,...]
 
 * Line 1 is ``#`` + the recording's JSON header (the same fields as the ``.npz`` header); it is
-  optional on import (a file from another tool may start with the column line; defaults are then used).
-* Floats are written with ``repr`` so they read back bit for bit; ``button`` is 0/1; ``label`` is the
-  class name, empty for no class; ``phase`` is the :class:`~glove.io.recording.Phase` name (a number is
-  accepted too); ``raw_*`` columns are present when the recording holds raw bytes.
+  optional on import (a file from another tool may start with the column line; defaults are then
+  used).
+* Floats are written with ``repr`` so they read back bit for bit; ``button`` is 0/1; ``label`` is
+  the class name, empty for no class; ``phase`` is the :class:`~glove.io.recording.Phase` name (a
+  number is accepted too); ``raw_*`` columns are present when the recording holds raw bytes.
 
 ``save_csv`` then ``load_csv`` gives back exactly the recording ``save``/``load_recording`` would.
 Errors name the file, line and column.
@@ -93,7 +94,7 @@ def _header(where: str, line: str) -> dict:
 
 
 def load_csv(path: str | os.PathLike) -> Recording:
-    """Read a CSV recording (see the module docstring); every problem is a :class:`RecordingError`."""
+    """Read a CSV recording (see the module docstring); any problem is a :class:`RecordingError`."""
     path = Path(path)
     where = str(path)
     try:
@@ -176,7 +177,8 @@ def load_csv(path: str | os.PathLike) -> Recording:
                 if v not in name_index:
                     if header:
                         raise RecordingError(
-                            f"{at}: class {v!r} is not one of the header's class_names {class_names}"
+                            f"{at}: class {v!r} is not one of the header's class_names "
+                            f"{class_names}"
                         )
                     name_index[v] = len(
                         class_names
@@ -203,7 +205,8 @@ def load_csv(path: str | os.PathLike) -> Recording:
                 raw[k, j] = _int(v, at, 0, 255)
         if k and t[k] < t[k - 1]:
             raise RecordingError(
-                f"{where}, line {lineno}: t_s={float(t[k])!r} is before the previous row's {float(t[k - 1])!r}"
+                f"{where}, line {lineno}: t_s={float(t[k])!r} is before the previous row's "
+                f"{float(t[k - 1])!r}"
             )
     try:
         calibration = (

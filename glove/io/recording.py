@@ -1,4 +1,5 @@
-"""The one on-disk format for glove streams (``.npz``, version 1) and its in-memory form, ``Recording``.
+"""The one on-disk format for glove streams (``.npz``, version 1) and its in-memory form,
+``Recording``.
 
 A file is a NumPy ``.npz`` archive, read with ``allow_pickle=False``, holding:
 
@@ -6,8 +7,8 @@ A file is a NumPy ``.npz`` archive, read with ``allow_pickle=False``, holding:
 array          dtype/shape  meaning
 =============  ===========  ======================================================================
 ``header``     uint8 (B,)   UTF-8 JSON: ``format``, ``version``, ``source``, ``period_s``,
-                            ``class_names``, ``calibration``, ``dropped_bytes``, ``dropped_records``,
-                            ``meta``
+                            ``class_names``, ``calibration``, ``dropped_bytes``,
+                            ``dropped_records``, ``meta``
 ``t``          f8 (N,)      sample time [s] from the sample clock, non-decreasing
 ``angles``     f8 (N, 22)   joint angles [deg], :mod:`glove.layout` order
 ``button``     bool (N,)    glove button
@@ -117,7 +118,8 @@ class Recording:
             raw = np.array(self.raw)
             if raw.shape != (n, N_SENSORS) or raw.dtype != np.uint8:
                 raise RecordingError(
-                    f"{where}: raw must be uint8 of shape ({n}, {N_SENSORS}), got {raw.dtype} {raw.shape}"
+                    f"{where}: raw must be uint8 of shape ({n}, {N_SENSORS}), got {raw.dtype} "
+                    f"{raw.shape}"
                 )
         object.__setattr__(self, "class_names", tuple(str(c) for c in self.class_names))
         _check(where, t, angles, button, label, phase, self.class_names, float(self.period_s))
@@ -219,7 +221,8 @@ class Recording:
 
     @staticmethod
     def concatenate(recordings: Sequence[Recording], source: str | None = None) -> Recording:
-        """Join recordings end to end; time restarts one period after the previous end; classes merged."""
+        """Join recordings end to end: time restarts one period after the previous end, classes
+        are merged."""
         if not recordings:
             raise RecordingError("concatenate: expected at least one recording")
         names: list[str] = []
@@ -287,7 +290,8 @@ class Recording:
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> Recording:
-        """Read and validate a recording file; every problem is a :class:`RecordingError` naming the file."""
+        """Read and validate a recording file; any problem is a :class:`RecordingError` naming
+        the file."""
         return load_recording(path)
 
 
@@ -313,7 +317,8 @@ def _check(where, t, angles, button, label, phase, class_names, period_s) -> Non
     if label.size and (label.min() < NO_LABEL or label.max() >= len(class_names)):
         i = int(np.flatnonzero((label < NO_LABEL) | (label >= len(class_names)))[0])
         raise RecordingError(
-            f"{where}: label[{i}]={label[i]} is not -1 or an index into the {len(class_names)} class names"
+            f"{where}: label[{i}]={label[i]} is not -1 or an index into the {len(class_names)} "
+            "class names"
         )
     valid = {int(p) for p in Phase}
     if phase.size and not set(np.unique(phase).tolist()) <= valid:
@@ -382,7 +387,8 @@ def load_recording(path: str | os.PathLike) -> Recording:
     n = arrays["t"].shape[0]
     if arrays["angles"].shape != (n, N_SENSORS):
         raise RecordingError(
-            f"{where}: array 'angles' must have shape ({n}, {N_SENSORS}), got {arrays['angles'].shape}"
+            f"{where}: array 'angles' must have shape ({n}, {N_SENSORS}), got "
+            f"{arrays['angles'].shape}"
         )
     for k in ("button", "label", "phase", "user"):
         if arrays[k].shape != (n,):

@@ -2,8 +2,8 @@
 
 While recording to ``rec.npz`` the writer keeps a side folder ``rec.npz.partial/`` holding
 ``header.json`` (the recording's header) and one ``chunk-NNNNNN.npz`` per ``chunk_samples`` samples,
-each written atomically (temp file + rename). :meth:`RecordingWriter.close` joins the chunks into the
-final ``rec.npz`` (atomically, :meth:`Recording.save`) and removes the folder.
+each written atomically (temp file + rename). :meth:`RecordingWriter.close` joins the chunks into
+the final ``rec.npz`` (atomically, :meth:`Recording.save`) and removes the folder.
 
 If the process dies before ``close`` (power cut, ``kill -9``), the folder stays. Recover it with
 :func:`recover_recording` (``recover_recording("rec.npz.partial", save_to="rec.npz")``) or from the
@@ -71,8 +71,8 @@ class RecordingWriter:
         chunk_samples: samples per chunk file (the most an interruption can lose).
         overwrite: replace an existing final file (otherwise refused).
 
-    Use as a context manager: leaving the block (normally or by an exception, Ctrl-C included) closes
-    the writer, so the final file holds every sample appended.
+    Use as a context manager: leaving the block (normally or by an exception, Ctrl-C included)
+    closes the writer, so the final file holds every sample appended.
     """
 
     def __init__(
@@ -154,24 +154,28 @@ class RecordingWriter:
         with_raw = raw is not None
         if self._with_raw is not None and with_raw != self._with_raw:
             raise RecordingError(
-                f"{self.path}: sample {len(self)} {'has' if with_raw else 'lacks'} raw bytes but the first sample "
-                f"{'did not' if with_raw else 'did'}; give raw for every sample or for none"
+                f"{self.path}: sample {len(self)} {'has' if with_raw else 'lacks'} raw bytes but "
+                f"the first sample {'did not' if with_raw else 'did'}; give raw for every sample "
+                "or for none"
             )
         if with_raw:
             raw = np.asarray(raw)
             if raw.shape != (N_SENSORS,) or raw.dtype != np.uint8:
                 raise RecordingError(
-                    f"{self.path}: sample {len(self)}: raw must be uint8 ({N_SENSORS},), got {raw.dtype} {raw.shape}"
+                    f"{self.path}: sample {len(self)}: raw must be uint8 ({N_SENSORS},), got "
+                    f"{raw.dtype} {raw.shape}"
                 )
         if self._last_t is not None and sample.t < self._last_t:
             raise RecordingError(
-                f"{self.path}: sample {len(self)}: t={sample.t} is before the previous {self._last_t}"
+                f"{self.path}: sample {len(self)}: t={sample.t} is before the previous "
+                f"{self._last_t}"
             )
         try:
             phase = int(Phase(int(phase)))
         except ValueError:
             raise RecordingError(
-                f"{self.path}: sample {len(self)}: phase {phase!r} is not one of {[p.name for p in Phase]}"
+                f"{self.path}: sample {len(self)}: phase {phase!r} is not one of "
+                f"{[p.name for p in Phase]}"
             ) from None
         user = self.user if user is None else int(user)
         # every check passed: now change state
@@ -199,7 +203,8 @@ class RecordingWriter:
             self.flush()
 
     def set_dropped(self, dropped_bytes: int, dropped_records: int) -> None:
-        """Record the source's cumulative drop counters (saved with the next chunk and the final file)."""
+        """Record the source's cumulative drop counters (saved with the next chunk and the final
+        file)."""
         self.dropped_bytes = int(dropped_bytes)
         self.dropped_records = int(dropped_records)
 
@@ -233,7 +238,7 @@ class RecordingWriter:
         logger.debug("%s: chunk %d written (%d samples in all)", self.path, self._chunks, len(self))
 
     def discard(self) -> None:
-        """Abandon the recording: remove the side folder, write nothing. The final file is untouched."""
+        """Abandon the recording: remove the side folder, write nothing; the final file stays."""
         if not self._closed:
             shutil.rmtree(self.partial, ignore_errors=True)
             self._rows = []
@@ -264,7 +269,7 @@ class RecordingWriter:
 
 
 def _read_chunk(path: Path, after_t: float) -> tuple[Archive, Recording]:
-    """One chunk file, checked as a recording of its own whose time starts at or after ``after_t``."""
+    """One chunk file, checked as a recording of its own that starts at ``after_t`` or later."""
     chunk = read_archive(path, CHUNK_SPEC, RecordingError)
     names = chunk.header.get("class_names")
     if not isinstance(names, list) or not all(isinstance(c, str) for c in names):

@@ -1,4 +1,5 @@
-"""``ReplaySource``: a recording file (or an in-memory :class:`Recording`) played back as a glove stream."""
+"""``ReplaySource``: a recording file (or an in-memory :class:`Recording`) played back as a glove
+stream."""
 
 from __future__ import annotations
 

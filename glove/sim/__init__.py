@@ -1,4 +1,4 @@
-"""The simulated glove: hand shapes, synthetic users, motion, the sensor model and session scripts."""
+"""The simulated glove: hand shapes, synthetic users, motion, sensor model and session scripts."""
 
 from glove.sim.config import SimConfig
 from glove.sim.handshapes import PAPER_GESTURES, TEST4_GESTURES, HandShape, load_library

@@ -2,8 +2,8 @@
 
 The per-channel spreads (user offset, per-gesture style, per-repetition variation) default to the
 fit to the real UC2017 CyberGlove data shipped in ``glove/sim/data/uc2017_fit.json`` (made by
-:mod:`glove.sim.spread_fit`); the other defaults are physiological or device figures named beside each
-field. Experiments make the task easier or harder by passing their own ``SimConfig``
+:mod:`glove.sim.spread_fit`); the other defaults are physiological or device figures named beside
+each field. Experiments make the task easier or harder by passing their own ``SimConfig``
 (``dataclasses.replace`` or :meth:`SimConfig.from_dict`).
 """
 
@@ -95,8 +95,8 @@ class SimConfig:
             non-gestures.
         user_finger_lag_std: std of a user's habitual lag of each finger (fraction of a transition).
         finger_lag_bias: (6,) lag common to every user, per finger group of :mod:`glove.sim.motion`
-            (thumb, index, middle, ring, little, palm and wrist), added to each user's habitual lag: a shared
-            finger order (0 = none).
+            (thumb, index, middle, ring, little, palm and wrist), added to each user's habitual lag:
+            a shared finger order (0 = none).
         hold_spread: relative std of a hold's duration around the script's ``hold_s``.
         min_hold_s: shortest hold.
         lead_in_s: rest before the first step of a session.
@@ -144,7 +144,8 @@ class SimConfig:
                 v = np.full(1, np.nan)
             if v.shape != (N_SENSORS,) or not np.all(np.isfinite(v)) or np.any(v < 0):
                 raise GloveValueError(
-                    f"SimConfig.{name}: expected {N_SENSORS} finite values >= 0, got {getattr(self, name)!r}"
+                    f"SimConfig.{name}: expected {N_SENSORS} finite values >= 0, got "
+                    f"{getattr(self, name)!r}"
                 )
             object.__setattr__(self, name, tuple(float(x) for x in v))
         if np.any(np.asarray(self.sensor_gain) <= 0):
@@ -181,19 +182,23 @@ class SimConfig:
         for name in ("period_s", "transition_s", "min_transition_s", "min_hold_s", "drift_tau_s"):
             if getattr(self, name) <= 0:
                 raise GloveValueError(
-                    f"SimConfig.{name}: expected a positive number of seconds, got {getattr(self, name)!r}"
+                    f"SimConfig.{name}: expected a positive number of seconds, got "
+                    f"{getattr(self, name)!r}"
                 )
         if not self.repetition_outlier_prob <= 1:
             raise GloveValueError(
-                f"SimConfig.repetition_outlier_prob: expected a probability in [0, 1], got {self.repetition_outlier_prob!r}"
+                "SimConfig.repetition_outlier_prob: expected a probability in [0, 1], got "
+                f"{self.repetition_outlier_prob!r}"
             )
         if not self.repetition_outlier_scale >= 1:
             raise GloveValueError(
-                f"SimConfig.repetition_outlier_scale: expected a factor >= 1, got {self.repetition_outlier_scale!r}"
+                "SimConfig.repetition_outlier_scale: expected a factor >= 1, got "
+                f"{self.repetition_outlier_scale!r}"
             )
         if not self.finger_timing_spread < 1:
             raise GloveValueError(
-                f"SimConfig.finger_timing_spread: expected a fraction in [0, 1), got {self.finger_timing_spread!r}"
+                "SimConfig.finger_timing_spread: expected a fraction in [0, 1), got "
+                f"{self.finger_timing_spread!r}"
             )
         if not isinstance(self.users_calibrated, bool):
             raise GloveValueError(
@@ -205,7 +210,8 @@ class SimConfig:
             lo_hi = ()
         if len(lo_hi) != 2 or not 0 < lo_hi[0] <= lo_hi[1] < 0.5 / self.period_s:
             raise GloveValueError(
-                f"SimConfig.tremor_hz: expected (lo, hi) with 0 < lo <= hi < {0.5 / self.period_s:g} Hz (Nyquist), got {self.tremor_hz!r}"
+                "SimConfig.tremor_hz: expected (lo, hi) with 0 < lo <= hi < "
+                f"{0.5 / self.period_s:g} Hz (Nyquist), got {self.tremor_hz!r}"
             )
         object.__setattr__(self, "tremor_hz", lo_hi)
 

@@ -58,8 +58,8 @@ class HandShape:
         if bad.size:
             j = int(bad[0])
             raise GloveValueError(
-                f"hand shape {self.name!r}: {CHANNEL_NAMES[j]} = {float(a[j])!r} deg is outside the joint range "
-                f"[{RANGE_LO_DEG[j]:g}, {RANGE_HI_DEG[j]:g}] of glove.layout"
+                f"hand shape {self.name!r}: {CHANNEL_NAMES[j]} = {float(a[j])!r} deg is outside "
+                f"the joint range [{RANGE_LO_DEG[j]:g}, {RANGE_HI_DEG[j]:g}] of glove.layout"
             )
         a.setflags(write=False)
         object.__setattr__(self, "angles_deg", a)
@@ -120,7 +120,8 @@ def _shipped() -> tuple[tuple[HandShape, ...], HandShape]:
     shapes, rest = parse_library(json.loads(text), "glove/sim/data/handshapes.json")
     if [s.name for s in shapes] != list(TEST4_GESTURES):
         raise GloveValueError(
-            f"glove/sim/data/handshapes.json: expected shapes {TEST4_GESTURES[0]}..{TEST4_GESTURES[-1]} in order"
+            "glove/sim/data/handshapes.json: expected shapes "
+            f"{TEST4_GESTURES[0]}..{TEST4_GESTURES[-1]} in order"
         )
     return shapes, rest
 

@@ -33,7 +33,8 @@ GROUP_OF_CHANNEL.setflags(write=False)
 
 
 def min_jerk(tau: np.ndarray) -> np.ndarray:
-    """Minimum-jerk profile 10τ³ − 15τ⁴ + 6τ⁵ of τ clipped to [0, 1] (zero velocity and acceleration at both ends)."""
+    """Minimum-jerk profile 10τ³ − 15τ⁴ + 6τ⁵ of τ clipped to [0, 1] (zero velocity and
+    acceleration at both ends)."""
     tau = np.clip(tau, 0.0, 1.0)
     return tau * tau * tau * (10.0 + tau * (-15.0 + 6.0 * tau))
 
@@ -128,7 +129,7 @@ class MotionBuilder:
         tau_off: np.ndarray,
         button: bool = False,
     ) -> None:
-        """A transition to ``posture_deg`` (phase TRANSITION, no label) with per-channel timing windows."""
+        """A transition to ``posture_deg`` (phase TRANSITION, no label), timed per channel."""
         on, off = np.asarray(tau_on, np.float64), np.asarray(tau_off, np.float64)
         if (
             on.shape != (N_SENSORS,)

@@ -1,5 +1,5 @@
-"""Session scripts: what the simulated operator does, as a sequence of :class:`Step` (gesture or rest,
-button, hold time). The simulator adds the transitions between steps.
+"""Session scripts: what the simulated operator does, as a sequence of :class:`Step` (gesture or
+rest, button, hold time). The simulator adds the transitions between steps.
 
 Scripts by name (``glove-teleop simulate --script NAME``): see :data:`SCRIPT_NAMES` and
 :func:`script_by_name`.
@@ -37,7 +37,8 @@ class Step:
     def __post_init__(self) -> None:
         if self.gesture is not None and self.gesture not in TEST4_GESTURES:
             raise GloveValueError(
-                f"script step: unknown gesture {self.gesture!r}; expected one of G1..G30 or None for rest"
+                f"script step: unknown gesture {self.gesture!r}; expected one of G1..G30 or None "
+                "for rest"
             )
         hold = self.hold_s
         if (
@@ -47,7 +48,8 @@ class Step:
             or hold <= 0
         ):
             raise GloveValueError(
-                f"script step {self.gesture}: hold_s must be a positive number of seconds, got {hold!r}"
+                f"script step {self.gesture}: hold_s must be a positive number of seconds, got "
+                f"{hold!r}"
             )
         object.__setattr__(self, "hold_s", float(hold))
         object.__setattr__(self, "button", bool(self.button))
@@ -122,7 +124,7 @@ def training_demonstrations(
 
 
 def paper_test_sequence(reps: int = 100, hold_s: float = 1.0) -> Script:
-    """The paper's test sequence G8, G2, G3, G4, G5, G6, G7, G1, G9, G10, repeated ``reps`` times."""
+    """The paper's test sequence G8, G2, G3, G4, G5, G6, G7, G1, G9, G10, ``reps`` times over."""
     reps = _check_count(reps, "paper_test_sequence: reps")
     return Script(
         "paper-test", tuple(Step(g, False, hold_s) for _ in range(reps) for g in PAPER_TEST_ORDER)

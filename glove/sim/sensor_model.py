@@ -1,5 +1,5 @@
-"""The glove's sensor model: physiological tremor, abduction/flexion cross-coupling, slow drift, white
-noise and quantisation on the raw-byte path (true angles → the user's reading → 8-bit bytes →
+"""The glove's sensor model: physiological tremor, abduction/flexion cross-coupling, slow drift,
+white noise and quantisation on the raw-byte path (true angles → the user's reading → 8-bit bytes →
 degrees through the calibration the driver applies). Every function works on whole sessions at once.
 """
 
@@ -27,8 +27,8 @@ DRIFT_KNOT_S = 1.0
 def tremor_deg(
     t_s: np.ndarray, user: SyntheticUser, config: SimConfig, rng: np.random.Generator
 ) -> np.ndarray:
-    """(N, 22) physiological tremor: a sinusoid per channel at the user's 8–12 Hz frequency whose phase
-    random-walks (a narrow-band oscillation), amplitude ``user.tremor_amp_deg``."""
+    """(N, 22) physiological tremor: a sinusoid per channel at the user's 8–12 Hz frequency whose
+    phase random-walks (a narrow-band oscillation), amplitude ``user.tremor_amp_deg``."""
     n = t_s.shape[0]
     phase0 = rng.uniform(0.0, 2 * np.pi, N_SENSORS)
     walk = np.cumsum(config.tremor_phase_walk * rng.standard_normal((n, N_SENSORS)), axis=0)
@@ -45,8 +45,8 @@ def cross_couple(angles_deg: np.ndarray, gain: float) -> np.ndarray:
 
 
 def drift_deg(t_s: np.ndarray, config: SimConfig, rng: np.random.Generator) -> np.ndarray:
-    """(N, 22) slow sensor drift: an Ornstein–Uhlenbeck process of stationary std ``drift_std_deg`` and
-    correlation time ``drift_tau_s``, drawn on a 1 s grid and linearly interpolated."""
+    """(N, 22) slow sensor drift: an Ornstein–Uhlenbeck process of stationary std ``drift_std_deg``
+    and correlation time ``drift_tau_s``, drawn on a 1 s grid and linearly interpolated."""
     n_knots = int(np.ceil((t_s[-1] if t_s.size else 0.0) / DRIFT_KNOT_S)) + 2
     a = np.exp(-DRIFT_KNOT_S / config.drift_tau_s)
     w = rng.standard_normal((n_knots, N_SENSORS))

@@ -1,11 +1,11 @@
 """The simulated glove: synthetic users performing scripts, as labelled recordings or a live source.
 
 ``simulate_session(script, user, seed=...)`` turns a :class:`~glove.sim.scripts.Script` into a
-:class:`~glove.io.recording.Recording` with ground truth (the class held or ``NO_LABEL``; phase HOLD,
-TRANSITION or REST; the user id). The whole session is generated with array operations: postures per
-hold, a :class:`~glove.sim.motion.MotionPlan` evaluated at the jittered sample clock, then the sensor
-model (:mod:`glove.sim.sensor_model`). :class:`SimulatedGlove` streams exactly the same samples as a
-:class:`~glove.source.GloveSource`.
+:class:`~glove.io.recording.Recording` with ground truth (the class held or ``NO_LABEL``; phase
+HOLD, TRANSITION or REST; the user id). The whole session is generated with array operations:
+postures per hold, a :class:`~glove.sim.motion.MotionPlan` evaluated at the jittered sample clock,
+then the sensor model (:mod:`glove.sim.sensor_model`). :class:`SimulatedGlove` streams exactly the
+same samples as a :class:`~glove.source.GloveSource`.
 """
 
 from __future__ import annotations
@@ -41,13 +41,13 @@ __all__ = [
 logger = logging.getLogger(__name__)
 
 CLASS_NAMES: tuple[str, ...] = TEST4_GESTURES
-"""The class names of every simulated recording (label k is ``CLASS_NAMES[k]``), whatever the script."""
+"""The class names of every simulated recording (label k is ``CLASS_NAMES[k]``), any script."""
 
 
 def make_users(
     n: int, rng: np.random.Generator, config: SimConfig | None = None, *, first_id: int = 1
 ) -> list[SyntheticUser]:
-    """``n`` users drawn from the population of ``config``, with ids ``first_id``, ``first_id + 1``, …"""
+    """``n`` users drawn from the population of ``config``, ids ``first_id``, ``first_id + 1``, …"""
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
         raise GloveValueError(f"make_users: n must be a whole number >= 1, got {n!r}")
     config = config if config is not None else SimConfig()
@@ -80,9 +80,10 @@ def _jittered_clock(duration_s: float, config: SimConfig, rng: np.random.Generat
 def _held_posture(
     user: SyntheticUser, name: str, config: SimConfig, rng: np.random.Generator
 ) -> np.ndarray:
-    """One repetition of shape ``name``: the user's posture plus a fresh offset, heavy-tailed (a finger
-    is sloppy with probability ``repetition_outlier_prob``, deviating ``repetition_outlier_scale``
-    times the core std); the total std is ``repetition_std_deg`` (reading degrees, hence the gain)."""
+    """One repetition of shape ``name``: the user's posture plus a fresh offset, heavy-tailed (a
+    finger is sloppy with probability ``repetition_outlier_prob``, deviating
+    ``repetition_outlier_scale`` times the core std); the total std is ``repetition_std_deg``
+    (reading degrees, hence the gain)."""
     p, k = config.repetition_outlier_prob, config.repetition_outlier_scale
     core = (
         np.asarray(config.repetition_std_deg)
@@ -194,7 +195,8 @@ def simulate(
 ) -> Recording:
     """Each user performs ``script`` in turn (the same seed; each user's stream differs by its id);
     the sessions are joined end to end. ``meta["demonstration_time_s"]`` is the mean per user. The
-    recording's calibration is the default; calibrated users' own ones are in ``meta["calibrations"]``."""
+    recording's calibration is the default; calibrated users' own ones are in
+    ``meta["calibrations"]``."""
     users = list(users)
     if not users:
         raise GloveValueError("simulate: expected at least one user")

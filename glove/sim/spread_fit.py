@@ -62,8 +62,8 @@ def fit_tails(real: SpreadTable) -> tuple[float, float]:
 
 
 def fit_spreads(real: SpreadTable, base: SimConfig) -> dict:
-    """The per-channel gain and spreads that make the simulator match ``real`` given ``base``'s other
-    knobs (spreads in reading degrees, i.e. of the default calibration).
+    """The per-channel gain and spreads that make the simulator match ``real`` given ``base``'s
+    other knobs (spreads in reading degrees, i.e. of the default calibration).
 
     Returns:
         ``{"sensor_gain", "user_offset_std_deg", "style_std_deg", "repetition_std_deg"}`` (22 floats

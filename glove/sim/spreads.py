@@ -109,7 +109,8 @@ def spread_table(
             x = angles_deg[(user == u) & (label == k)]
             if x.shape[0] < 2:
                 raise DatasetError(
-                    f"{source}: user {u} has {x.shape[0]} sample(s) of class {k}; expected at least 2"
+                    f"{source}: user {u} has {x.shape[0]} sample(s) of class {k}; expected at "
+                    "least 2"
                 )
             means[i, j], stds[i, j], counts[i, j] = x.mean(0), x.std(0, ddof=1), x.shape[0]
             n = x.shape[0]
@@ -167,7 +168,7 @@ def real_spreads(path: str | os.PathLike | None = None) -> SpreadTable:
 
 
 def snapshot_script(reps: int, rng: np.random.Generator):
-    """The 30 library gestures ``reps`` times each, in a random order, held ``SNAPSHOT_HOLD_S`` seconds."""
+    """The 30 library gestures ``reps`` times each, in a random order, held ``SNAPSHOT_HOLD_S``."""
     from glove.sim.scripts import Script, Step
 
     order = np.repeat(np.arange(len(TEST4_GESTURES)), reps)
@@ -215,10 +216,11 @@ def simulated_spreads(
 
 
 def format_table(real: SpreadTable, sim: SpreadTable, tolerance: float = 1.5) -> str:
-    """The fitted-versus-real table (Markdown), with the ratio sim/real and a mark where it is off by
-    more than ``tolerance``."""
+    """The fitted-versus-real table (Markdown), with the ratio sim/real and a mark where it is off
+    by more than ``tolerance``."""
     lines = [
-        "| channel | within real | within sim | ratio | between real | between sim | ratio | range real | range sim |",
+        "| channel | within real | within sim | ratio | between real | between sim | ratio | "
+        "range real | range sim |",
         "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
     ]
     out = 0
@@ -236,15 +238,17 @@ def format_table(real: SpreadTable, sim: SpreadTable, tolerance: float = 1.5) ->
         lines.append(f"| {CHANNEL_NAMES[c]} | " + " | ".join(cells) + " |")
     lines.append("")
     lines.append(
-        f"Spreads in degrees of the default calibration (median over classes: real {real.n_classes} classes, "
-        f"{real.n_users} users; simulated {sim.n_classes} classes, {sim.n_users} users). "
-        f"{2 * N_SENSORS - out} of {2 * N_SENSORS} spread figures within a factor of {tolerance:g} (* = outside). "
-        "Range: median over users of the 2nd-98th percentile range of a user's readings (real: 24 other "
-        "gestures; it sets the fitted sensor gain of the flexion channels). "
-        f"Tails of the within-user deviations (median over channels): robust std / std {real.robust_ratio:.2f} "
-        f"real, {sim.robust_ratio:.2f} sim; kurtosis {real.kurtosis:.1f} real, {sim.kurtosis:.1f} sim (normal: 1, 3). "
-        f"Nearest-class-mean accuracy for an unseen user (leave one user out): real {real.louo_accuracy:.3f} "
-        f"({real.n_classes} classes), sim {sim.louo_accuracy:.3f} ({sim.n_classes} classes)."
+        "Spreads in degrees of the default calibration (median over classes: real "
+        f"{real.n_classes} classes, {real.n_users} users; simulated {sim.n_classes} classes, "
+        f"{sim.n_users} users). {2 * N_SENSORS - out} of {2 * N_SENSORS} spread figures within a "
+        f"factor of {tolerance:g} (* = outside). Range: median over users of the 2nd-98th "
+        "percentile range of a user's readings (real: 24 other gestures; it sets the fitted "
+        "sensor gain of the flexion channels). Tails of the within-user deviations (median over "
+        f"channels): robust std / std {real.robust_ratio:.2f} real, {sim.robust_ratio:.2f} sim; "
+        f"kurtosis {real.kurtosis:.1f} real, {sim.kurtosis:.1f} sim (normal: 1, 3). "
+        "Nearest-class-mean accuracy for an unseen user (leave one user out): real "
+        f"{real.louo_accuracy:.3f} ({real.n_classes} classes), sim {sim.louo_accuracy:.3f} "
+        f"({sim.n_classes} classes)."
     )
     return "\n".join(lines)
 

@@ -68,7 +68,8 @@ class SyntheticUser:
             a = np.array(getattr(self, name), dtype=np.float64)
             if a.shape != want or not np.all(np.isfinite(a)):
                 raise GloveValueError(
-                    f"SyntheticUser {self.user_id}: {name} must be {want} finite values, got shape {a.shape}"
+                    f"SyntheticUser {self.user_id}: {name} must be {want} finite values, got shape "
+                    f"{a.shape}"
                 )
             a.setflags(write=False)
             object.__setattr__(self, name, a)
@@ -141,11 +142,11 @@ class SyntheticUser:
 
     @property
     def applied_calibration(self) -> Calibration:
-        """The calibration the glove driver applies: the user's own when calibrated, else the default."""
+        """The calibration the driver applies: the user's own when calibrated, else the default."""
         return self.true_calibration if self.calibrated else Calibration.default()
 
     def reading_deg(self, true_deg: np.ndarray) -> np.ndarray:
-        """(..., 22) true angles → sensor reading in default-calibration degrees (before quantisation)."""
+        """(..., 22) true angles → reading in default-calibration degrees (before quantisation)."""
         return true_deg * self.sensitivity + self.offset_deg
 
     def describe(self) -> dict:

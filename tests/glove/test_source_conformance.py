@@ -1,10 +1,11 @@
-"""The one conformance test every ``GloveSource`` passes (DESIGN §5.2; GRT runs one template per classifier).
+"""The one conformance test every ``GloveSource`` passes (DESIGN §5.2; GRT runs one template per
+classifier).
 
-To add a source, append a ``pytest.param(factory, id="name")`` to ``SOURCE_FACTORIES``: ``factory(tmp_path)``
-returns a fresh, open source that yields a finite stream of at least 50 samples and then stops
-(``StopIteration``); calling it twice must give two identical streams (determinism). A factory that
-needs a helper running beside the source (e.g. the serial emulator) registers its cleanup with
-``_CLEANUPS``.
+To add a source, append a ``pytest.param(factory, id="name")`` to ``SOURCE_FACTORIES``:
+``factory(tmp_path)`` returns a fresh, open source that yields a finite stream of at least 50
+samples and then stops (``StopIteration``); calling it twice must give two identical streams
+(determinism). A factory that needs a helper running beside the source (e.g. the serial emulator)
+registers its cleanup with ``_CLEANUPS``.
 """
 
 from __future__ import annotations

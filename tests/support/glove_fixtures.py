@@ -98,8 +98,8 @@ def damaged_copies(data: bytes, n: int, *, seed: int) -> Iterator[tuple[str, byt
     """``n`` seeded mutants of an ``.npz`` file's bytes; yields ``(what was done, mutant)``.
 
     A third each: the file truncated; one to three bytes of the file XOR-flipped (mostly caught by
-    the zip CRCs); one to three bytes of one member flipped, or the member truncated, and the archive
-    re-zipped with correct CRCs, so the damage reaches the ``.npy`` and JSON header parsers.
+    the zip CRCs); one to three bytes of one member flipped, or the member truncated, and the
+    archive re-zipped with correct CRCs, so the damage reaches the ``.npy`` and JSON header parsers.
     """
     rng = np.random.default_rng(seed)
     with zipfile.ZipFile(io.BytesIO(data)) as z:
@@ -143,7 +143,9 @@ def assert_damage_is_refused(
     n: int,
     seed: int,
 ) -> int:
-    """Load every mutant of ``data``: each loads or raises ``error`` naming the file; returns refusals.
+    """Load every mutant of ``data``: each loads or raises ``error`` naming the file.
+
+    Returns how many were refused.
 
     Any other exception (a traceback from NumPy, zipfile, zlib or json) fails the test.
     """

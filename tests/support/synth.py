@@ -33,7 +33,8 @@ def stream(
     meta: dict | None = None,
 ) -> Recording:
     """A recording that holds each class of ``sequence`` for ``hold`` samples with straight-line
-    transitions of ``transition`` samples between consecutive shapes (starting and ending at rest)."""
+    transitions of ``transition`` samples between consecutive shapes (starting and ending at
+    rest)."""
     rng = np.random.default_rng(seed)
     names = sorted({s for s in sequence}, key=lambda s: (len(s), s))
     angles, labels, phases = [], [], []

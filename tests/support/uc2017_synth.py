@@ -1,5 +1,5 @@
-"""A small synthetic UC2017-like CSV: 24 well-separated classes, users whose sensors differ by an offset
-and a gain (as real users' counts per degree do)."""
+"""A small synthetic UC2017-like CSV: 24 well-separated classes, users whose sensors differ by an
+offset and a gain (as real users' counts per degree do)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The CyberGlove II driver against the protocol emulator on a real pseudo-terminal (no pyserial mock)."""
+"""The CyberGlove II driver against the protocol emulator on a real pseudo-terminal (no mocks)."""
 
 from __future__ import annotations
 

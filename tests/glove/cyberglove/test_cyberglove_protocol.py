@@ -26,8 +26,8 @@ from glove.layout import N_SENSORS
 
 sensor_bytes = st.binary(min_size=N_SENSORS, max_size=N_SENSORS).filter(lambda b: 0 not in b)
 statuses = st.sampled_from([STATUS_PLUGGED, STATUS_PLUGGED | STATUS_BUTTON])
-# garbage that cannot start a record or an error reply (a header byte in garbage is indistinguishable
-# from a torn record; that case has its own test)
+# garbage that cannot start a record or an error reply (a header byte in garbage is
+# indistinguishable from a torn record; that case has its own test)
 clean_garbage = st.binary(max_size=40).map(lambda b: bytes(c for c in b if c not in b"SGe"))
 
 
@@ -170,7 +170,7 @@ def test_records_survive_any_chunking_and_clean_garbage(items, cuts):
     st.lists(st.integers(min_value=0, max_value=10_000), max_size=20),
 )
 def test_torn_records_are_dropped_and_every_whole_record_is_recovered(items, cuts):
-    """Each item: a whole record, optionally preceded by a torn prefix of another record and garbage."""
+    """Each item: a whole record, maybe preceded by a torn prefix of another record and garbage."""
     stream = b""
     expected = []
     torn_bytes = 0

@@ -1,4 +1,5 @@
-"""UC2017 import: the real CSV, per-user calibration, zero clipping, errors naming file/line/column."""
+"""UC2017 import: the real CSV, per-user calibration, zero clipping, errors naming
+file/line/column."""
 
 from __future__ import annotations
 
@@ -22,7 +23,10 @@ from glove.layout import N_SENSORS, RANGE_HI_DEG, RANGE_LO_DEG
 REAL = default_path()
 
 
-def _write(tmp_path, rows, header=",".join(HEADER)):
+CSV_HEADER = ",".join(HEADER)
+
+
+def _write(tmp_path, rows, header=CSV_HEADER):
     p = tmp_path / "uc.csv"
     p.write_text(header + "\n" + "".join(",".join(str(v) for v in r) + "\n" for r in rows))
     return p

@@ -90,10 +90,10 @@ def test_scalar_header_format_and_members(tmp_path):
     ("make", "msg"),
     [
         (
-            lambda p: _json_file(p, b, a=np.zeros(1)),
+            lambda p, raw=raw: _json_file(p, raw, a=np.zeros(1)),
             r"header is not UTF-8 JSON",
         )
-        for b in (b"{nope", b"\xff\xfe", b"[" * 100_000)
+        for raw in (b"{nope", b"\xff\xfe", b"[" * 100_000)
     ]
     + [
         (

@@ -79,13 +79,15 @@ def _corrupt(tmp_path, line_no: int, col: int, value: str):
             3,
             25,
             "nosuch",
-            r"r\.csv, line 3, column 25 \(label\): class 'nosuch' is not one of the header's class_names",
+            r"r\.csv, line 3, column 25 \(label\): class 'nosuch' is not one of the header's "
+            r"class_names",
         ),
         (
             6,
             26,
             "WAVING",
-            r"r\.csv, line 6, column 26 \(phase\): expected a phase \(UNKNOWN, HOLD, TRANSITION, REST\)",
+            r"r\.csv, line 6, column 26 \(phase\): expected a phase "
+            r"\(UNKNOWN, HOLD, TRANSITION, REST\)",
         ),
         (
             4,

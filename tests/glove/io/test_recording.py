@@ -22,8 +22,12 @@ from tests.support.glove_fixtures import (
     simple_recording,
 )
 
-# pickle.dumps({"t": [0.0]}) written out, so the project never imports pickle (DESIGN: no pickle anywhere).
-PICKLED_DICT = b"\x80\x04\x95\x14\x00\x00\x00\x00\x00\x00\x00}\x94\x8c\x01t\x94]\x94G\x00\x00\x00\x00\x00\x00\x00\x00as."
+# pickle.dumps({"t": [0.0]}) written out, so the project never imports pickle (DESIGN: no pickle
+# anywhere).
+PICKLED_DICT = (
+    b"\x80\x04\x95\x14\x00\x00\x00\x00\x00\x00\x00}\x94\x8c\x01t\x94]\x94G"
+    b"\x00\x00\x00\x00\x00\x00\x00\x00as."
+)
 
 
 @settings(
@@ -312,7 +316,8 @@ def test_damaged_recording_files_raise_recording_error(tmp_path):
 
 def test_a_recording_written_before_the_archive_helper_loads_as_before():
     # tests/glove/io/data/recording_v1.npz was written by the code before glove.io.archive
-    # (simple_recording(20, seed=4).save(...)); reading it and writing it again gives the same bytes.
+    # (simple_recording(20, seed=4).save(...)); reading it and writing it again gives the same
+    # bytes.
     path = Path(__file__).parent / "data" / "recording_v1.npz"
     rec = load_recording(path)
     assert_recordings_equal(rec, simple_recording(20, seed=4))

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from glove.errors import RecordingError
-from glove.io.recording import Phase, load_recording
 from glove.io.archive import read_archive
+from glove.io.recording import Phase, load_recording
 from glove.io.recording_writer import (
     CHUNK_SPEC,
     RecordingWriter,

@@ -1,4 +1,4 @@
-"""ReplaySource: the file's samples in order, as fast as possible or paced; ground truth alongside."""
+"""ReplaySource: the file's samples in order, as fast as possible or paced; truth alongside."""
 
 from __future__ import annotations
 
@@ -60,7 +60,7 @@ def test_paced_replay_sleeps_until_each_timestamp_divided_by_speed(speed):
     clock = FakeClock()
     src = ReplaySource(rec, speed=speed, clock=clock, sleep=clock.sleep)
     start = clock.now
-    for i, s in enumerate(src):
+    for s in src:
         assert clock.now == pytest.approx(start + s.t / speed)
     assert sum(clock.sleeps) == pytest.approx(rec.t[-1] / speed)
 

@@ -38,7 +38,8 @@ def test_library_has_thirty_named_described_shapes_in_order():
 def test_every_shape_is_inside_the_joint_ranges_with_a_margin_on_flexion():
     m = np.stack([s.angles_deg for s in load_library()] + [rest_pose().angles_deg])
     assert np.all(m >= RANGE_LO_DEG) and np.all(m <= RANGE_HI_DEG)
-    # a straight finger is not hyper-extended to the sensor's limit: noise would saturate the raw byte
+    # a straight finger is not hyper-extended to the sensor's limit: noise would saturate the raw
+    # byte
     pip = [channel_index(f"{f}_pip") for f in ("index", "middle", "ring", "little")]
     assert np.all(m[:, pip] >= RANGE_LO_DEG[pip] + 5)
 
@@ -104,7 +105,8 @@ def test_parse_library_names_missing_channel():
     del doc["shapes"][3]["angles_deg"]["ring_pip"]
     with pytest.raises(
         GloveValueError,
-        match=r"shapes\[3\]: angles_deg must name each of the 22 channels once; missing \['ring_pip'\]",
+        match=r"shapes\[3\]: angles_deg must name each of the 22 channels once; "
+        r"missing \['ring_pip'\]",
     ):
         parse_library(doc, "lib.json")
 

@@ -1,4 +1,4 @@
-"""Session scripts: the paper's sequences, demonstrations, random and scripted steps, the registry."""
+"""Session scripts: the paper's sequences, demonstrations, random and scripted steps, registry."""
 
 import numpy as np
 import pytest
@@ -19,7 +19,8 @@ from glove.sim.scripts import (
     training_demonstrations,
 )
 from glove.sim.scripts import (
-    test4_sequence as make_test4_sequence,  # aliased: pytest would collect a name starting with "test"
+    # aliased: pytest would collect a name starting with "test"
+    test4_sequence as make_test4_sequence,
 )
 
 

@@ -17,7 +17,8 @@ def test_config_validates_and_round_trips():
     assert SimConfig.from_dict(json.loads(json.dumps(c.to_dict()))) == c
     with pytest.raises(
         GloveValueError,
-        match=r"unknown SimConfig field\(s\) \['noise'\]; valid fields: sensor_gain, user_offset_std_deg",
+        match=r"unknown SimConfig field\(s\) \['noise'\]; "
+        r"valid fields: sensor_gain, user_offset_std_deg",
     ):
         SimConfig.from_dict({"noise": 1})
     with pytest.raises(

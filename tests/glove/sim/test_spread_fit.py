@@ -1,4 +1,5 @@
-"""spreads and spread_fit: the statistics, the analytic fit and the shipped fit file against the real UC2017 data."""
+"""spreads and spread_fit: the statistics, the analytic fit and the shipped fit file against the
+real UC2017 data."""
 
 import json
 from importlib import resources
