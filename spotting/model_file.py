@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -75,7 +75,8 @@ def load_spotter(path: str | os.PathLike, cls: type[Spotter]) -> Spotter:
     if ng:
         archive.require(*(f"net2_{w}" for w in _WEIGHTS))
     try:
-        config = SpotterConfig.from_dict(header.get("config"), where=f"{where}: header config")
+        config_d: Any = header.get("config")  # from_dict refuses anything but an object
+        config = SpotterConfig.from_dict(config_d, where=f"{where}: header config")
         scaler = Scaler(offset=arrays["scaler_offset"], gain=arrays["scaler_gain"])
         net1 = MLP.from_arrays(arrays, "net1", where=where)
         net2 = MLP.from_arrays(arrays, "net2", where=where) if ng else None

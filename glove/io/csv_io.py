@@ -56,7 +56,8 @@ def save_csv(recording: Recording, path: str | os.PathLike) -> Path:
     # CRLF (RFC 4180): the csv module then quotes a class name holding a bare CR or LF.
     buf.write("# " + json.dumps(recording.header()) + "\r\n")
     w = csv.writer(buf, lineterminator="\r\n")
-    with_raw = recording.raw is not None
+    raw = recording.raw
+    with_raw = raw is not None
     w.writerow(columns(with_raw))
     names = recording.class_names
     phases = {int(p): p.name for p in Phase}
@@ -70,8 +71,8 @@ def save_csv(recording: Recording, path: str | os.PathLike) -> Path:
             phases[int(recording.phase[i])],
             str(int(recording.user[i])),
         ]
-        if with_raw:
-            row += [str(int(v)) for v in recording.raw[i]]
+        if raw is not None:
+            row += [str(int(v)) for v in raw[i]]
         w.writerow(row)
     with atomic_write(path, "w", encoding="utf-8", newline="") as f:
         f.write(buf.getvalue())

@@ -29,6 +29,7 @@ import os
 from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -81,9 +82,10 @@ class Recording:
     t: np.ndarray
     angles: np.ndarray
     button: np.ndarray
-    label: np.ndarray | None = None
-    phase: np.ndarray | None = None
-    user: np.ndarray | None = None
+    # None: the default (no label, UNKNOWN phase, user 0); __post_init__ always stores an array
+    label: np.ndarray = None  # type: ignore[assignment]
+    phase: np.ndarray = None  # type: ignore[assignment]
+    user: np.ndarray = None  # type: ignore[assignment]
     class_names: tuple[str, ...] = ()
     calibration: Calibration = field(default_factory=Calibration.default)
     source: str = "unknown"
@@ -190,7 +192,7 @@ class Recording:
         phases: Sequence[int] | None = None,
         user: int | Sequence[int] = 0,
         class_names: Sequence[str] | None = None,
-        **header: object,
+        **header: Any,
     ) -> Recording:
         """Build a recording from samples; ``labels`` are class names (or ``None``) per sample."""
         samples = list(samples)
@@ -199,7 +201,7 @@ class Recording:
         angles = np.array([s.angles for s in samples], dtype=np.float64).reshape(n, N_SENSORS)
         button = np.array([s.button for s in samples], dtype=bool)
         names = list(class_names or [])
-        label = None
+        label = np.full(n, NO_LABEL, np.int16)
         if labels is not None:
             if len(labels) != n:
                 raise RecordingError(f"labels: expected {n} entries, got {len(labels)}")
@@ -213,11 +215,11 @@ class Recording:
             angles=angles,
             button=button,
             label=label,
-            phase=phases,
+            phase=np.zeros(n, np.uint8) if phases is None else np.asarray(phases, np.uint8),
             user=users,
             class_names=tuple(names),
             **header,
-        )  # type: ignore[arg-type]
+        )
 
     @staticmethod
     def concatenate(recordings: Sequence[Recording], source: str | None = None) -> Recording:
@@ -244,14 +246,14 @@ class Recording:
             if len(r):
                 offset = float(t[-1]) + r.period_s
         first = recordings[0]
-        raws = [r.raw for r in recordings]
+        raws = [r.raw for r in recordings if r.raw is not None]
         return Recording(
             **{k: np.concatenate(v) for k, v in parts.items()},
             class_names=tuple(names),
             calibration=first.calibration,
             source=source or first.source,
             period_s=first.period_s,
-            raw=np.concatenate(raws) if all(x is not None for x in raws) else None,
+            raw=np.concatenate(raws) if len(raws) == len(recordings) else None,
             dropped_bytes=sum(r.dropped_bytes for r in recordings),
             dropped_records=sum(r.dropped_records for r in recordings),
             meta=dict(first.meta),
@@ -276,7 +278,7 @@ class Recording:
         path = Path(path)
         if path.suffix != ".npz":
             path = path.with_name(path.name + ".npz")
-        arrays = {
+        arrays: dict[str, np.ndarray] = {
             "t": self.t,
             "angles": self.angles,
             "button": self.button,

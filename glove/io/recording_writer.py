@@ -19,6 +19,7 @@ import logging
 import os
 import shutil
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -195,7 +196,7 @@ class RecordingWriter:
                 k,
                 phase,
                 user,
-                raw.copy() if with_raw else None,
+                None if raw is None else raw.copy(),
             )
         )
         self._last_t = sample.t
@@ -330,7 +331,7 @@ def recover_recording(
     parts: dict[str, list[np.ndarray]] = {
         k: [] for k in ("t", "angles", "button", "label", "phase", "user", "raw")
     }
-    state = {"class_names": [], "dropped_bytes": 0, "dropped_records": 0}
+    state: dict[str, Any] = {"class_names": [], "dropped_bytes": 0, "dropped_records": 0}
     chunks = sorted(folder.glob("chunk-*.npz"))
     bad = None
     last_t = -np.inf

@@ -14,6 +14,7 @@ import functools
 import json
 from dataclasses import dataclass, field
 from importlib import resources
+from typing import Any
 
 import numpy as np
 
@@ -242,7 +243,7 @@ class SimConfig:
             raise GloveValueError(
                 f"{where}: unknown SimConfig field(s) {unknown}; valid fields: {', '.join(names)}"
             )
-        vals = {k: (tuple(v) if isinstance(v, list) else v) for k, v in d.items()}
+        vals: dict[str, Any] = {k: (tuple(v) if isinstance(v, list) else v) for k, v in d.items()}
         for k, v in vals.items():
             if k == "users_calibrated":
                 continue

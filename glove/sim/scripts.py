@@ -139,9 +139,8 @@ def test4_sequence(reps: int = 10, hold_s: float = 1.0) -> Script:
     )
 
 
-test4_sequence.__test__ = (
-    False  # its name starts with "test": stop pytest collecting it where imported
-)
+# its name starts with "test": stop pytest collecting it where imported
+test4_sequence.__test__ = False  # type: ignore[attr-defined]
 
 
 def random_sequence(

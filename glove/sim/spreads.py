@@ -210,9 +210,10 @@ def simulated_spreads(
     for user, reps in zip(users, reps_per_user, strict=True):
         rec = simulate_session(snapshot_script(reps, rng), user, seed=seed, config=config)
         idx = hold_snapshots(rec)
+        assert rec.raw is not None  # a simulated session always keeps the raw bytes
         parts.append((default.to_degrees(rec.raw[idx]), rec.user[idx], rec.label[idx]))
-    angles, user, label = (np.concatenate(p) for p in zip(*parts, strict=True))
-    return spread_table(angles, user, label, f"simulated (seed {seed}, {len(users)} users)")
+    angles, user_ids, label = (np.concatenate(p) for p in zip(*parts, strict=True))
+    return spread_table(angles, user_ids, label, f"simulated (seed {seed}, {len(users)} users)")
 
 
 def format_table(real: SpreadTable, sim: SpreadTable, tolerance: float = 1.5) -> str:

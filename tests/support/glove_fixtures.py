@@ -7,6 +7,7 @@ import io
 import zipfile
 from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
 from hypothesis import strategies as st
@@ -17,7 +18,8 @@ from glove.io.recording import NO_LABEL, Phase, Recording
 from glove.layout import N_SENSORS
 
 finite = st.floats(allow_nan=False, allow_infinity=False, width=64)
-class_name = st.text(st.characters(blacklist_categories=("Cs",)), min_size=1, max_size=8)
+NO_SURROGATES: tuple[Literal["Cs"]] = ("Cs",)  # lone surrogates cannot be written as UTF-8 JSON
+class_name = st.text(st.characters(exclude_categories=NO_SURROGATES), min_size=1, max_size=8)
 
 
 @st.composite
@@ -63,7 +65,7 @@ def assert_recordings_equal(a: Recording, b: Recording) -> None:
         assert x.shape == y.shape, k
         assert x.tobytes() == y.tobytes(), k
     assert (a.raw is None) == (b.raw is None)
-    if a.raw is not None:
+    if a.raw is not None and b.raw is not None:
         assert np.array_equal(a.raw, b.raw) and b.raw.dtype == np.uint8
     assert a.header() == b.header()
 
