@@ -251,7 +251,7 @@ def _read_header(
 def write_archive(
     path: str | os.PathLike,
     spec: ArchiveSpec,
-    arrays: Mapping[str, np.ndarray],
+    arrays: Mapping[str, np.ndarray | np.generic],
     error: type[Exception],
     *,
     header: Mapping[str, Any] | None = None,

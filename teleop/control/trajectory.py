@@ -173,7 +173,7 @@ class Trajectory:
         import mink
         import mujoco
 
-        arrays = {
+        arrays: dict[str, np.ndarray | np.generic] = {
             "script": np.str_(self.script),
             "mode": np.str_(self.mode),
             "linear_speed_mps": np.float64(self.linear_speed_mps),
