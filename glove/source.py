@@ -1,9 +1,11 @@
-"""``GloveSource``: the interface of every glove stream (serial, replay, simulated)."""
+"""What a glove stream is: ``GloveStream``, the contract a consumer relies on, and ``GloveSource``,
+the base class every stream of this package (serial, replay, simulated) is built on."""
 
 from __future__ import annotations
 
 import abc
 from collections.abc import Iterator
+from typing import Protocol, runtime_checkable
 
 from glove.errors import GloveError
 from glove.sample import GloveSample
@@ -13,12 +15,35 @@ class SourceClosedError(GloveError):
     """A sample was asked of a source after ``close()``."""
 
 
+@runtime_checkable
+class GloveStream(Protocol):
+    """What a consumer (the session, a spotter's runner, a recorder) may rely on of a source.
+
+    Iterating yields :class:`GloveSample` objects with non-decreasing ``t`` from the sample clock;
+    a finite stream ends with ``StopIteration``. ``period_s`` is the nominal sample period [s].
+    ``close()`` releases the source and is idempotent; a ``with`` block closes it on exit. Any
+    object with these members is a glove source; :class:`GloveSource` is the usual way to build one.
+    """
+
+    period_s: float
+
+    def __iter__(self) -> Iterator[GloveSample]: ...
+
+    def __next__(self) -> GloveSample: ...
+
+    def close(self) -> None: ...
+
+    def __enter__(self) -> GloveStream: ...
+
+    def __exit__(self, *exc: object) -> None: ...
+
+
 class GloveSource(abc.ABC):
     """An iterator of :class:`GloveSample`, with ``close()`` and context-manager use.
 
-    Subclasses implement :meth:`_next_sample` (return the next sample or raise ``StopIteration``) and,
-    when they hold resources, :meth:`_close`. Timestamps are non-decreasing and come from the sample
-    clock. ``period_s`` is the nominal sample period.
+    Subclasses implement :meth:`_next_sample` (return the next sample or raise ``StopIteration``)
+    and, when they hold resources, :meth:`_close`. Timestamps are non-decreasing and come from the
+    sample clock. ``period_s`` is the nominal sample period.
     """
 
     period_s: float = 0.015

@@ -2,15 +2,16 @@
 
 Layout (UTF-8, comma-separated, CRLF line ends, one sample per row)::
 
-    # glove-teleop-recording {"format": ..., "version": 1, "class_names": [...], "calibration": {...}, ...}
+    # glove-teleop-recording {"format": ..., "version": 1, "class_names": [...], ...}
     t_s,thumb_rot_deg,...,wrist_yaw_deg,button,label,phase,user[,raw_thumb_rot,...,raw_wrist_yaw]
     0.0,12.5,...,0,open,HOLD,1[,40,...]
 
 * Line 1 is ``#`` + the recording's JSON header (the same fields as the ``.npz`` header); it is
-  optional on import (a file from another tool may start with the column line; defaults are then used).
-* Floats are written with ``repr`` so they read back bit for bit; ``button`` is 0/1; ``label`` is the
-  class name, empty for no class; ``phase`` is the :class:`~glove.io.recording.Phase` name (a number is
-  accepted too); ``raw_*`` columns are present when the recording holds raw bytes.
+  optional on import (a file from another tool may start with the column line; defaults are then
+  used).
+* Floats are written with ``repr`` so they read back bit for bit; ``button`` is 0/1; ``label`` is
+  the class name, empty for no class; ``phase`` is the :class:`~glove.io.recording.Phase` name (a
+  number is accepted too); ``raw_*`` columns are present when the recording holds raw bytes.
 
 ``save_csv`` then ``load_csv`` gives back exactly the recording ``save``/``load_recording`` would.
 Errors name the file, line and column.
@@ -55,7 +56,8 @@ def save_csv(recording: Recording, path: str | os.PathLike) -> Path:
     # CRLF (RFC 4180): the csv module then quotes a class name holding a bare CR or LF.
     buf.write("# " + json.dumps(recording.header()) + "\r\n")
     w = csv.writer(buf, lineterminator="\r\n")
-    with_raw = recording.raw is not None
+    raw = recording.raw
+    with_raw = raw is not None
     w.writerow(columns(with_raw))
     names = recording.class_names
     phases = {int(p): p.name for p in Phase}
@@ -69,8 +71,8 @@ def save_csv(recording: Recording, path: str | os.PathLike) -> Path:
             phases[int(recording.phase[i])],
             str(int(recording.user[i])),
         ]
-        if with_raw:
-            row += [str(int(v)) for v in recording.raw[i]]
+        if raw is not None:
+            row += [str(int(v)) for v in raw[i]]
         w.writerow(row)
     with atomic_write(path, "w", encoding="utf-8", newline="") as f:
         f.write(buf.getvalue())
@@ -93,7 +95,7 @@ def _header(where: str, line: str) -> dict:
 
 
 def load_csv(path: str | os.PathLike) -> Recording:
-    """Read a CSV recording (see the module docstring); every problem is a :class:`RecordingError`."""
+    """Read a CSV recording (see the module docstring); any problem is a :class:`RecordingError`."""
     path = Path(path)
     where = str(path)
     try:
@@ -176,7 +178,8 @@ def load_csv(path: str | os.PathLike) -> Recording:
                 if v not in name_index:
                     if header:
                         raise RecordingError(
-                            f"{at}: class {v!r} is not one of the header's class_names {class_names}"
+                            f"{at}: class {v!r} is not one of the header's class_names "
+                            f"{class_names}"
                         )
                     name_index[v] = len(
                         class_names
@@ -203,7 +206,8 @@ def load_csv(path: str | os.PathLike) -> Recording:
                 raw[k, j] = _int(v, at, 0, 255)
         if k and t[k] < t[k - 1]:
             raise RecordingError(
-                f"{where}, line {lineno}: t_s={float(t[k])!r} is before the previous row's {float(t[k - 1])!r}"
+                f"{where}, line {lineno}: t_s={float(t[k])!r} is before the previous row's "
+                f"{float(t[k - 1])!r}"
             )
     try:
         calibration = (

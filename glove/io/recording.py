@@ -1,4 +1,5 @@
-"""The one on-disk format for glove streams (``.npz``, version 1) and its in-memory form, ``Recording``.
+"""The one on-disk format for glove streams (``.npz``, version 1) and its in-memory form,
+``Recording``.
 
 A file is a NumPy ``.npz`` archive, read with ``allow_pickle=False``, holding:
 
@@ -6,8 +7,8 @@ A file is a NumPy ``.npz`` archive, read with ``allow_pickle=False``, holding:
 array          dtype/shape  meaning
 =============  ===========  ======================================================================
 ``header``     uint8 (B,)   UTF-8 JSON: ``format``, ``version``, ``source``, ``period_s``,
-                            ``class_names``, ``calibration``, ``dropped_bytes``, ``dropped_records``,
-                            ``meta``
+                            ``class_names``, ``calibration``, ``dropped_bytes``,
+                            ``dropped_records``, ``meta``
 ``t``          f8 (N,)      sample time [s] from the sample clock, non-decreasing
 ``angles``     f8 (N, 22)   joint angles [deg], :mod:`glove.layout` order
 ``button``     bool (N,)    glove button
@@ -25,16 +26,16 @@ from __future__ import annotations
 import enum
 import json
 import os
-import zipfile
 from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from glove.atomic import atomic_write
 from glove.calibration import Calibration
 from glove.errors import CalibrationError, RecordingError
+from glove.io.archive import ArchiveSpec, read_archive, write_archive
 from glove.layout import N_SENSORS, SAMPLE_PERIOD_S
 from glove.sample import GloveSample
 
@@ -82,9 +83,10 @@ class Recording:
     t: np.ndarray
     angles: np.ndarray
     button: np.ndarray
-    label: np.ndarray | None = None
-    phase: np.ndarray | None = None
-    user: np.ndarray | None = None
+    # None: the default (no label, UNKNOWN phase, user 0); __post_init__ always stores an array
+    label: np.ndarray = None  # type: ignore[assignment]
+    phase: np.ndarray = None  # type: ignore[assignment]
+    user: np.ndarray = None  # type: ignore[assignment]
     class_names: tuple[str, ...] = ()
     calibration: Calibration = field(default_factory=Calibration.default)
     source: str = "unknown"
@@ -119,7 +121,8 @@ class Recording:
             raw = np.array(self.raw)
             if raw.shape != (n, N_SENSORS) or raw.dtype != np.uint8:
                 raise RecordingError(
-                    f"{where}: raw must be uint8 of shape ({n}, {N_SENSORS}), got {raw.dtype} {raw.shape}"
+                    f"{where}: raw must be uint8 of shape ({n}, {N_SENSORS}), got {raw.dtype} "
+                    f"{raw.shape}"
                 )
         object.__setattr__(self, "class_names", tuple(str(c) for c in self.class_names))
         _check(where, t, angles, button, label, phase, self.class_names, float(self.period_s))
@@ -190,7 +193,7 @@ class Recording:
         phases: Sequence[int] | None = None,
         user: int | Sequence[int] = 0,
         class_names: Sequence[str] | None = None,
-        **header: object,
+        **header: Any,
     ) -> Recording:
         """Build a recording from samples; ``labels`` are class names (or ``None``) per sample."""
         samples = list(samples)
@@ -199,7 +202,7 @@ class Recording:
         angles = np.array([s.angles for s in samples], dtype=np.float64).reshape(n, N_SENSORS)
         button = np.array([s.button for s in samples], dtype=bool)
         names = list(class_names or [])
-        label = None
+        label = np.full(n, NO_LABEL, np.int16)
         if labels is not None:
             if len(labels) != n:
                 raise RecordingError(f"labels: expected {n} entries, got {len(labels)}")
@@ -213,15 +216,16 @@ class Recording:
             angles=angles,
             button=button,
             label=label,
-            phase=phases,
+            phase=np.zeros(n, np.uint8) if phases is None else np.asarray(phases, np.uint8),
             user=users,
             class_names=tuple(names),
             **header,
-        )  # type: ignore[arg-type]
+        )
 
     @staticmethod
     def concatenate(recordings: Sequence[Recording], source: str | None = None) -> Recording:
-        """Join recordings end to end; time restarts one period after the previous end; classes merged."""
+        """Join recordings end to end: time restarts one period after the previous end, classes
+        are merged."""
         if not recordings:
             raise RecordingError("concatenate: expected at least one recording")
         names: list[str] = []
@@ -243,14 +247,14 @@ class Recording:
             if len(r):
                 offset = float(t[-1]) + r.period_s
         first = recordings[0]
-        raws = [r.raw for r in recordings]
+        raws = [r.raw for r in recordings if r.raw is not None]
         return Recording(
             **{k: np.concatenate(v) for k, v in parts.items()},
             class_names=tuple(names),
             calibration=first.calibration,
             source=source or first.source,
             period_s=first.period_s,
-            raw=np.concatenate(raws) if all(x is not None for x in raws) else None,
+            raw=np.concatenate(raws) if len(raws) == len(recordings) else None,
             dropped_bytes=sum(r.dropped_bytes for r in recordings),
             dropped_records=sum(r.dropped_records for r in recordings),
             meta=dict(first.meta),
@@ -275,8 +279,7 @@ class Recording:
         path = Path(path)
         if path.suffix != ".npz":
             path = path.with_name(path.name + ".npz")
-        arrays = {
-            "header": np.frombuffer(json.dumps(self.header()).encode("utf-8"), dtype=np.uint8),
+        arrays: dict[str, np.ndarray] = {
             "t": self.t,
             "angles": self.angles,
             "button": self.button,
@@ -286,15 +289,12 @@ class Recording:
         }
         if self.raw is not None:
             arrays["raw"] = self.raw
-        if not path.parent.is_dir():
-            raise RecordingError(f"{path}: folder {path.parent} does not exist")
-        with atomic_write(path) as f:
-            np.savez_compressed(f, **arrays)
-        return path
+        return write_archive(path, RECORDING_SPEC, arrays, RecordingError, header=self.header())
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> Recording:
-        """Read and validate a recording file; every problem is a :class:`RecordingError` naming the file."""
+        """Read and validate a recording file; any problem is a :class:`RecordingError` naming
+        the file."""
         return load_recording(path)
 
 
@@ -320,7 +320,8 @@ def _check(where, t, angles, button, label, phase, class_names, period_s) -> Non
     if label.size and (label.min() < NO_LABEL or label.max() >= len(class_names)):
         i = int(np.flatnonzero((label < NO_LABEL) | (label >= len(class_names)))[0])
         raise RecordingError(
-            f"{where}: label[{i}]={label[i]} is not -1 or an index into the {len(class_names)} class names"
+            f"{where}: label[{i}]={label[i]} is not -1 or an index into the {len(class_names)} "
+            "class names"
         )
     valid = {int(p) for p in Phase}
     if phase.size and not set(np.unique(phase).tolist()) <= valid:
@@ -356,67 +357,27 @@ def _check_header_fields(where: str, header: dict) -> None:
         )
 
 
-_REQUIRED = ("header", "t", "angles", "button", "label", "phase", "user")
+RECORDING_SPEC = ArchiveSpec(
+    name=FORMAT_NAME,
+    version=FORMAT_VERSION,
+    noun="recording",
+    required=("t", "angles", "button", "label", "phase", "user"),
+    optional=("raw",),
+)
 
 
 def load_recording(path: str | os.PathLike) -> Recording:
     """Read and validate a recording file (see the module docstring for the format)."""
     path = Path(path)
     where = str(path)
-    if not path.exists():
-        raise RecordingError(f"{where}: no such recording file")
-    if path.is_dir():
-        if path.name.endswith(".partial"):
-            raise RecordingError(
-                f"{where}: is the side folder of an interrupted recording; recover it with "
-                f"`glove-teleop info {where} --recover OUT.npz` (glove.io.recording_writer.recover_recording)"
-            )
-        raise RecordingError(f"{where}: is a folder, expected a recording file (.npz)")
-    try:
-        with open(path, "rb") as f:
-            magic = f.read(6)
-    except OSError as exc:
-        raise RecordingError(f"{where}: cannot be read ({exc})") from None
-    if not magic.startswith(b"PK"):
-        what = (
-            "an empty file"
-            if not magic
-            else "a pickle, which is refused"
-            if magic[:1] == b"\x80"
-            else "a single .npy array"
-            if magic == b"\x93NUMPY"
-            else "not a zip archive"
-        )
-        raise RecordingError(f"{where}: not a readable .npz recording ({what})")
-    try:
-        with np.load(path, allow_pickle=False) as z:
-            missing = [k for k in _REQUIRED if k not in z.files]
-            if missing:
-                raise RecordingError(
-                    f"{where}: missing array(s) {', '.join(missing)}; not a {FORMAT_NAME} file?"
-                )
-            arrays = {k: z[k] for k in z.files}
-    except RecordingError:
-        raise
-    except ValueError as exc:
-        if "pickle" in str(exc).lower():
-            raise RecordingError(
-                f"{where}: holds a pickled (object) payload, which is refused"
-            ) from None
-        raise RecordingError(f"{where}: not a readable .npz recording ({exc})") from None
-    except (OSError, zipfile.BadZipFile, EOFError) as exc:
-        raise RecordingError(f"{where}: not a readable .npz recording ({exc})") from None
-    try:
-        header = json.loads(arrays["header"].astype(np.uint8).tobytes().decode("utf-8"))
-    except (UnicodeDecodeError, json.JSONDecodeError, ValueError) as exc:
-        raise RecordingError(f"{where}: header is not UTF-8 JSON ({exc})") from None
-    if not isinstance(header, dict) or header.get("format") != FORMAT_NAME:
-        got = header.get("format") if isinstance(header, dict) else header
-        raise RecordingError(f"{where}: header format is {got!r}, expected {FORMAT_NAME!r}")
-    if header.get("version") != FORMAT_VERSION:
+    if path.is_dir() and path.name.endswith(".partial"):
         raise RecordingError(
-            f"{where}: unknown recording version {header.get('version')!r}; this build reads version {FORMAT_VERSION}"
+            f"{where}: is the side folder of an interrupted recording; recover it with "
+            f"`glove-teleop info {where} --recover OUT.npz` "
+            f"(glove.io.recording_writer.recover_recording)"
         )
+    archive = read_archive(path, RECORDING_SPEC, RecordingError)
+    header, arrays = archive.header, archive.arrays
     for k, kind in (("t", "f"), ("angles", "f"), ("label", "i"), ("phase", "u"), ("user", "i")):
         if arrays[k].dtype.kind not in (kind, "i", "u") or (
             kind == "f" and arrays[k].dtype.kind != "f"
@@ -429,7 +390,8 @@ def load_recording(path: str | os.PathLike) -> Recording:
     n = arrays["t"].shape[0]
     if arrays["angles"].shape != (n, N_SENSORS):
         raise RecordingError(
-            f"{where}: array 'angles' must have shape ({n}, {N_SENSORS}), got {arrays['angles'].shape}"
+            f"{where}: array 'angles' must have shape ({n}, {N_SENSORS}), got "
+            f"{arrays['angles'].shape}"
         )
     for k in ("button", "label", "phase", "user"):
         if arrays[k].shape != (n,):

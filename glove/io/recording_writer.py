@@ -2,8 +2,8 @@
 
 While recording to ``rec.npz`` the writer keeps a side folder ``rec.npz.partial/`` holding
 ``header.json`` (the recording's header) and one ``chunk-NNNNNN.npz`` per ``chunk_samples`` samples,
-each written atomically (temp file + rename). :meth:`RecordingWriter.close` joins the chunks into the
-final ``rec.npz`` (atomically, :meth:`Recording.save`) and removes the folder.
+each written atomically (temp file + rename). :meth:`RecordingWriter.close` joins the chunks into
+the final ``rec.npz`` (atomically, :meth:`Recording.save`) and removes the folder.
 
 If the process dies before ``close`` (power cut, ``kill -9``), the folder stays. Recover it with
 :func:`recover_recording` (``recover_recording("rec.npz.partial", save_to="rec.npz")``) or from the
@@ -19,12 +19,14 @@ import logging
 import os
 import shutil
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from glove.atomic import atomic_write
 from glove.calibration import Calibration
 from glove.errors import CalibrationError, RecordingError
+from glove.io.archive import Archive, ArchiveSpec, read_archive, write_archive
 from glove.io.recording import FORMAT_NAME, FORMAT_VERSION, NO_LABEL, Phase, Recording
 from glove.layout import N_SENSORS, SAMPLE_PERIOD_S
 from glove.sample import GloveSample
@@ -33,6 +35,17 @@ logger = logging.getLogger(__name__)
 
 PARTIAL_SUFFIX = ".partial"
 HEADER_FILE = "header.json"
+
+# One chunk file: the samples of one flush, and the writer's state (class names so far, drop
+# counters) as its JSON header.
+CHUNK_SPEC = ArchiveSpec(
+    name="glove-teleop-recording-chunk",
+    version=1,
+    noun="recording chunk",
+    required=("t", "angles", "button", "label", "phase", "user"),
+    optional=("raw",),
+    compressed=False,
+)
 
 
 def partial_dir(path: str | os.PathLike) -> Path:
@@ -43,11 +56,6 @@ def partial_dir(path: str | os.PathLike) -> Path:
 
 def _npz(path: Path) -> Path:
     return path if path.suffix == ".npz" else path.with_name(path.name + ".npz")
-
-
-def _atomic_bytes(path: Path, write) -> None:
-    with atomic_write(path) as f:
-        write(f)
 
 
 class RecordingWriter:
@@ -64,8 +72,8 @@ class RecordingWriter:
         chunk_samples: samples per chunk file (the most an interruption can lose).
         overwrite: replace an existing final file (otherwise refused).
 
-    Use as a context manager: leaving the block (normally or by an exception, Ctrl-C included) closes
-    the writer, so the final file holds every sample appended.
+    Use as a context manager: leaving the block (normally or by an exception, Ctrl-C included)
+    closes the writer, so the final file holds every sample appended.
     """
 
     def __init__(
@@ -120,10 +128,8 @@ class RecordingWriter:
         self._rows: list[tuple] = []
         self._closed = False
         self.partial.mkdir()
-        _atomic_bytes(
-            self.partial / HEADER_FILE,
-            lambda f: f.write(json.dumps(self._header, indent=1).encode()),
-        )
+        with atomic_write(self.partial / HEADER_FILE) as f:
+            f.write(json.dumps(self._header, indent=1).encode())
 
     def __len__(self) -> int:
         return self._flushed + len(self._rows)
@@ -149,24 +155,28 @@ class RecordingWriter:
         with_raw = raw is not None
         if self._with_raw is not None and with_raw != self._with_raw:
             raise RecordingError(
-                f"{self.path}: sample {len(self)} {'has' if with_raw else 'lacks'} raw bytes but the first sample "
-                f"{'did not' if with_raw else 'did'}; give raw for every sample or for none"
+                f"{self.path}: sample {len(self)} {'has' if with_raw else 'lacks'} raw bytes but "
+                f"the first sample {'did not' if with_raw else 'did'}; give raw for every sample "
+                "or for none"
             )
         if with_raw:
             raw = np.asarray(raw)
             if raw.shape != (N_SENSORS,) or raw.dtype != np.uint8:
                 raise RecordingError(
-                    f"{self.path}: sample {len(self)}: raw must be uint8 ({N_SENSORS},), got {raw.dtype} {raw.shape}"
+                    f"{self.path}: sample {len(self)}: raw must be uint8 ({N_SENSORS},), got "
+                    f"{raw.dtype} {raw.shape}"
                 )
         if self._last_t is not None and sample.t < self._last_t:
             raise RecordingError(
-                f"{self.path}: sample {len(self)}: t={sample.t} is before the previous {self._last_t}"
+                f"{self.path}: sample {len(self)}: t={sample.t} is before the previous "
+                f"{self._last_t}"
             )
         try:
             phase = int(Phase(int(phase)))
         except ValueError:
             raise RecordingError(
-                f"{self.path}: sample {len(self)}: phase {phase!r} is not one of {[p.name for p in Phase]}"
+                f"{self.path}: sample {len(self)}: phase {phase!r} is not one of "
+                f"{[p.name for p in Phase]}"
             ) from None
         user = self.user if user is None else int(user)
         # every check passed: now change state
@@ -186,7 +196,7 @@ class RecordingWriter:
                 k,
                 phase,
                 user,
-                raw.copy() if with_raw else None,
+                None if raw is None else raw.copy(),
             )
         )
         self._last_t = sample.t
@@ -194,7 +204,8 @@ class RecordingWriter:
             self.flush()
 
     def set_dropped(self, dropped_bytes: int, dropped_records: int) -> None:
-        """Record the source's cumulative drop counters (saved with the next chunk and the final file)."""
+        """Record the source's cumulative drop counters (saved with the next chunk and the final
+        file)."""
         self.dropped_bytes = int(dropped_bytes)
         self.dropped_records = int(dropped_records)
 
@@ -212,28 +223,23 @@ class RecordingWriter:
             "label": np.array(label, np.int16),
             "phase": np.array(phase, np.uint8),
             "user": np.array(user, np.int32),
-            "state": np.frombuffer(
-                json.dumps(
-                    {
-                        "class_names": self.class_names,
-                        "dropped_bytes": self.dropped_bytes,
-                        "dropped_records": self.dropped_records,
-                    }
-                ).encode(),
-                np.uint8,
-            ),
         }
         if self._with_raw:
             arrays["raw"] = np.array(raw, np.uint8).reshape(n, N_SENSORS)
+        state = {
+            "class_names": self.class_names,
+            "dropped_bytes": self.dropped_bytes,
+            "dropped_records": self.dropped_records,
+        }
         path = self.partial / f"chunk-{self._chunks:06d}.npz"
-        _atomic_bytes(path, lambda f: np.savez(f, **arrays))
+        write_archive(path, CHUNK_SPEC, arrays, RecordingError, header=state)
         self._chunks += 1
         self._flushed += n
         self._rows = []
         logger.debug("%s: chunk %d written (%d samples in all)", self.path, self._chunks, len(self))
 
     def discard(self) -> None:
-        """Abandon the recording: remove the side folder, write nothing. The final file is untouched."""
+        """Abandon the recording: remove the side folder, write nothing; the final file stays."""
         if not self._closed:
             shutil.rmtree(self.partial, ignore_errors=True)
             self._rows = []
@@ -261,6 +267,35 @@ class RecordingWriter:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+def _read_chunk(path: Path, after_t: float) -> tuple[Archive, Recording]:
+    """One chunk file, checked as a recording of its own that starts at ``after_t`` or later."""
+    chunk = read_archive(path, CHUNK_SPEC, RecordingError)
+    names = chunk.header.get("class_names")
+    if not isinstance(names, list) or not all(isinstance(c, str) for c in names):
+        chunk.fail(f"header class_names must be a list of strings, got {names!r:.80}")
+    for k in ("dropped_bytes", "dropped_records"):
+        v = chunk.header.get(k)
+        if type(v) is not int or v < 0:
+            chunk.fail(f"header {k} must be a non-negative integer, got {v!r:.80}")
+    a = chunk.arrays
+    try:
+        part = Recording(
+            t=a["t"],
+            angles=a["angles"],
+            button=a["button"],
+            label=a["label"],
+            phase=a["phase"],
+            user=a["user"],
+            class_names=tuple(names),
+            raw=a.get("raw"),
+        )
+    except (RecordingError, TypeError, ValueError) as exc:
+        chunk.fail(str(exc).removeprefix("recording from 'unknown': "))
+    if len(part) and part.t[0] < after_t:
+        chunk.fail(f"t starts at {part.t[0]}, before the previous chunk's end {after_t}")
+    return chunk, part
 
 
 def recover_recording(
@@ -296,25 +331,24 @@ def recover_recording(
     parts: dict[str, list[np.ndarray]] = {
         k: [] for k in ("t", "angles", "button", "label", "phase", "user", "raw")
     }
-    state = {"class_names": [], "dropped_bytes": 0, "dropped_records": 0}
+    state: dict[str, Any] = {"class_names": [], "dropped_bytes": 0, "dropped_records": 0}
     chunks = sorted(folder.glob("chunk-*.npz"))
     bad = None
+    last_t = -np.inf
     for c in chunks:
         try:
-            with np.load(c, allow_pickle=False) as z:
-                arrays = {k: z[k] for k in z.files}
-            st = json.loads(arrays.pop("state").tobytes().decode())
-            n = arrays["t"].shape[0]
-            if arrays["angles"].shape != (n, N_SENSORS):
-                raise ValueError(f"angles shape {arrays['angles'].shape}")
-        except Exception as exc:  # noqa: BLE001 - any damage ends recovery at this chunk
+            chunk, part = _read_chunk(c, last_t)
+        except RecordingError as exc:  # any damage ends recovery at this chunk
             bad = f"{c.name}: {exc}"
             logger.warning("%s: stopping at unreadable chunk %s", where, bad)
             break
         for k in parts:
-            if k in arrays:
-                parts[k].append(arrays[k])
-        state = st
+            v = getattr(part, k)
+            if v is not None:
+                parts[k].append(v)
+        state = chunk.header
+        if len(part):
+            last_t = float(part.t[-1])
     n_chunks = len(parts["t"])
     raws = parts["raw"]
     try:
