@@ -15,7 +15,7 @@ import sys
 from pathlib import Path
 
 from teleop.commands.script import parse_command_script
-from teleop.control.jogging import JogConfig
+from teleop.control.config import JogConfig, JogMode
 from teleop.control.script_runner import run_script
 from teleop.control.trajectory import Trajectory
 
@@ -46,7 +46,7 @@ DECIMATE = 5
 
 def build(name: str) -> Trajectory:
     script, mode, v, w = CASES[name]
-    cfg = JogConfig(mode=mode, linear_speed_mps=v, angular_speed_rps=w)
+    cfg = JogConfig(mode=JogMode(mode), linear_speed_mps=v, angular_speed_rps=w)
     run = run_script(parse_command_script(script), config=cfg)
     return Trajectory.from_run(run, linear_speed_mps=v, angular_speed_rps=w, decimate=DECIMATE)
 

@@ -7,17 +7,18 @@ command line's ``--help`` stay fast.
 
 from importlib import import_module
 
-from teleop.commands.command import Command, CommandMap
+from teleop.commands.command import Command
+from teleop.commands.command_map import CommandMap
 from teleop.commands.script import ScriptEntry, format_command_script, parse_command_script
 from teleop.errors import CommandError, ModelError, TeleopError
 
 _LAZY = {
     "ArmModel": "teleop.sim.arm_model",
     "Cell": "teleop.sim.cell",
-    "JogConfig": "teleop.control.jogging",
-    "JogController": "teleop.control.jogging",
-    "JogMode": "teleop.control.jogging",
-    "JogStatus": "teleop.control.jogging",
+    "JogConfig": "teleop.control.config",
+    "JogController": "teleop.control.controller",
+    "JogMode": "teleop.control.config",
+    "JogStatus": "teleop.control.status",
     "JogRun": "teleop.control.script_runner",
     "run_script": "teleop.control.script_runner",
     "Recorder": "teleop.recording.recorder",

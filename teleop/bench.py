@@ -193,7 +193,7 @@ def bench_trainers(reps: int) -> list[BenchResult]:
 
 def bench_control_tick(reps: int) -> list[BenchResult]:
     from teleop.commands.command import Command
-    from teleop.control.jogging import JogController
+    from teleop.control.controller import JogController
     from teleop.sim.cell import Cell
 
     ticks = 300

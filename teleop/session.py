@@ -27,7 +27,8 @@ from numpy.typing import NDArray
 
 from glove.layout import SAMPLE_PERIOD_S
 from glove.source import GloveSource
-from teleop.commands.command import Command, CommandMap
+from teleop.commands.command import Command
+from teleop.commands.command_map import CommandMap
 from teleop.errors import TeleopError
 
 __all__ = ["Session", "SessionConfig", "SessionError", "SessionResult"]

@@ -31,7 +31,7 @@ def test_importing_a_package_does_not_pull_in_the_stages_above_it(package, forbi
 
 def test_a_lazy_teleop_name_resolves_to_the_class_of_its_module():
     import teleop
-    from teleop.control.jogging import JogController
+    from teleop.control.controller import JogController
 
     assert teleop.JogController is JogController
     with pytest.raises(AttributeError, match="no attribute 'Nope'"):

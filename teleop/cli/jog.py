@@ -91,7 +91,7 @@ def run(args: argparse.Namespace) -> int:
     if args.json is not None and not args.json.parent.is_dir():
         raise UsageError(f"--json {args.json}: folder {args.json.parent} does not exist")
 
-    from teleop.control.jogging import JogConfig
+    from teleop.control.config import JogConfig
     from teleop.control.script_runner import run_script
     from teleop.recording.recorder import Recorder
 

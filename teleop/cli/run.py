@@ -170,7 +170,7 @@ def run(args: argparse.Namespace) -> int:
 
     from glove.errors import SerialGloveError
     from spotting.spotter import Spotter
-    from teleop.commands.command import CommandMap
+    from teleop.commands.command_map import CommandMap
 
     spotter = Spotter.load(args.model)
     cmap = (
@@ -181,7 +181,8 @@ def run(args: argparse.Namespace) -> int:
     cmap.check_gestures(spotter.gesture_classes)  # names the missing gestures → exit 2
     source = _open_source(args)
     try:
-        from teleop.control.jogging import JogConfig, JogController
+        from teleop.control.config import JogConfig
+        from teleop.control.controller import JogController
         from teleop.recording.recorder import Recorder
         from teleop.session import Session
         from teleop.sim.cell import Cell

@@ -1,15 +1,21 @@
-"""Jogging control: the mink differential-IK controller, its statuses, and the control loop."""
+"""Jogging control: its settings and statuses, the safety scaling, the mink differential-IK
+controller, the one control loop, the command-script runner and stored trajectories."""
 
-from teleop.control.jogging import JogConfig, JogController, JogMode, JogStatus
+from teleop.control.config import MAX_JOG_SPEED_MPS, JogConfig, JogMode
+from teleop.control.controller import JogController
+from teleop.control.safety import SafetyScaling
 from teleop.control.script_runner import JogRun, run_script
+from teleop.control.status import JogStatus
 from teleop.control.trajectory import Trajectory
 
 __all__ = [
+    "MAX_JOG_SPEED_MPS",
     "JogConfig",
     "JogController",
     "JogMode",
     "JogRun",
     "JogStatus",
+    "SafetyScaling",
     "Trajectory",
     "run_script",
 ]

@@ -20,7 +20,9 @@ from numpy.typing import NDArray
 from glove.layout import SAMPLE_PERIOD_S
 from teleop.commands.command import Command
 from teleop.commands.script import ScriptEntry, script_duration_s
-from teleop.control.jogging import JogConfig, JogController, JogStatus
+from teleop.control.config import JogConfig
+from teleop.control.controller import JogController
+from teleop.control.status import JogStatus
 from teleop.errors import TeleopError
 from teleop.sim.cell import Cell
 

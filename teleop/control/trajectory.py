@@ -80,11 +80,11 @@ class Trajectory:
 
     def rerun(self) -> Trajectory:
         """Run the stored script again with the stored settings on a fresh cell."""
-        from teleop.control.jogging import JogConfig
+        from teleop.control.config import JogConfig, JogMode
         from teleop.control.script_runner import run_script
 
         cfg = JogConfig(
-            mode=self.mode,
+            mode=JogMode(self.mode),
             linear_speed_mps=self.linear_speed_mps,
             angular_speed_rps=self.angular_speed_rps,
         )

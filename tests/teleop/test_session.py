@@ -14,8 +14,10 @@ from glove.source import GloveSource
 from spotting.config import SpotterConfig
 from spotting.spot import Spot
 from spotting.training.pipeline import train_spotter
-from teleop.commands.command import Command, CommandMap
-from teleop.control.jogging import JogConfig, JogController
+from teleop.commands.command import Command
+from teleop.commands.command_map import CommandMap
+from teleop.control.config import JogConfig
+from teleop.control.controller import JogController
 from teleop.errors import CommandError
 from teleop.session import Session, SessionConfig, SessionError
 from teleop.sim.cell import Cell

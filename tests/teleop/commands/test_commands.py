@@ -8,7 +8,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from teleop.commands.command import COMMAND_MAP_FORMAT, Command, CommandMap
+from teleop.commands.command import Command
+from teleop.commands.command_map import COMMAND_MAP_FORMAT, CommandMap
 from teleop.errors import CommandError, TeleopError
 
 TRANSLATIONS = ["X+", "X-", "Y+", "Y-", "Z+", "Z-"]

@@ -93,7 +93,7 @@ def test_a_gripped_box_follows_the_tool_and_falls_when_released():
     cell.step(250)  # boxes settle on the table under gravity
     # lower the tool onto box_medium, which sits under the tool at home, by moving the target joints
     from teleop.commands.command import Command
-    from teleop.control.jogging import JogController
+    from teleop.control.controller import JogController
 
     ctrl = JogController(cell)
     t = 0.0

@@ -1,10 +1,11 @@
-"""teleop.control.jogging.JogController: jog accuracy, modes, saved poses, safety, determinism."""
+"""teleop.control.controller.JogController: jog accuracy, modes, saved poses, safety, determinism."""
 
 from __future__ import annotations
 
 import logging
 import math
 
+import mujoco
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -12,10 +13,12 @@ from hypothesis import strategies as st
 
 from teleop.commands.command import Command
 from teleop.commands.script import ScriptEntry, parse_command_script
-from teleop.control.jogging import MAX_JOG_SPEED_MPS, JogConfig, JogController, JogMode, JogStatus
+from teleop.control.config import MAX_JOG_SPEED_MPS, JogConfig, JogMode
+from teleop.control.controller import JogController
+from teleop.control.status import JogStatus
 from teleop.control.script_runner import run_script
 from teleop.errors import TeleopError
-from teleop.frames import quat_angle_between, quat_conjugate, quat_multiply, quat_to_rotvec
+from teleop.frames import matrix_to_rotvec
 from teleop.sim.arm_model import ArmModel
 from teleop.sim.cell import Cell
 
@@ -26,9 +29,20 @@ def run(script: str, **config):
     return run_script(parse_command_script(script), config=JogConfig(**config))
 
 
+def _matrix(q) -> np.ndarray:
+    m = np.zeros(9)
+    mujoco.mju_quat2Mat(m, np.asarray(q, dtype=np.float64))
+    return m.reshape(3, 3)
+
+
 def _rotvec_between(q0, q1) -> np.ndarray:
-    """World-frame rotation vector taking orientation q0 to q1."""
-    return quat_to_rotvec(quat_multiply(q1, quat_conjugate(q0)))
+    """World-frame rotation vector taking orientation q0 (wxyz) to q1."""
+    return matrix_to_rotvec(_matrix(q1) @ _matrix(q0).T)
+
+
+def _angle_between(q0, q1) -> float:
+    """The rotation angle [rad] between two orientations (wxyz)."""
+    return float(np.linalg.norm(_rotvec_between(q0, q1)))
 
 
 @pytest.fixture(scope="module")
@@ -47,7 +61,7 @@ def test_translation_moves_speed_times_time_along_the_axis_only(label):
     assert sign * d[axis] == pytest.approx(expected, rel=0.02)
     across = np.delete(d, axis)
     assert np.all(np.abs(across) < 1e-3)
-    assert math.degrees(quat_angle_between(r.tcp_quat_wxyz[0], r.tcp_quat_wxyz[-1])) < 0.5
+    assert math.degrees(_angle_between(r.tcp_quat_wxyz[0], r.tcp_quat_wxyz[-1])) < 0.5
     assert set(r.statuses_seen()) == {"OK"}
 
 
@@ -110,7 +124,7 @@ def test_return_to_pose_goes_back_in_a_straight_line_at_jog_speed():
     assert off_line.max() < 1e-3
     assert r.tcp_speed_mps[i_ret0:].max() < 0.10 * 1.02
     assert np.linalg.norm(r.tcp_pos_m[-1] - saved_p) < 1e-3
-    assert math.degrees(quat_angle_between(r.tcp_quat_wxyz[-1], saved_q)) < 0.5  # RZ+ undone
+    assert math.degrees(_angle_between(r.tcp_quat_wxyz[-1], saved_q)) < 0.5  # RZ+ undone
 
 
 def test_return_reaches_the_saved_pose_exactly():
@@ -125,9 +139,7 @@ def test_return_reaches_the_saved_pose_exactly():
     run_script(parse_command_script("RETURN_TO_POSE 3.0; STOP 0.3"), cell=cell, controller=ctrl)
     p, quat = cell.tcp_pose()
     assert np.linalg.norm(p - saved_p) < 5e-4
-    from teleop.frames import matrix_to_quat
-
-    assert math.degrees(quat_angle_between(quat, matrix_to_quat(saved_r))) < 0.1
+    assert math.degrees(np.linalg.norm(matrix_to_rotvec(saved_r @ _matrix(quat).T))) < 0.1
 
 
 def test_loop_cycles_through_the_saved_poses_until_stop():
@@ -171,7 +183,7 @@ def test_one_shot_commands_fire_once_while_they_keep_arriving():
 
 
 def test_return_without_a_saved_pose_does_nothing_and_warns(caplog):
-    with caplog.at_level(logging.WARNING, logger="teleop.control.jogging"):
+    with caplog.at_level(logging.WARNING, logger="teleop.control.controller"):
         r = run("RETURN_TO_POSE 0.5")
     assert "no saved pose" in caplog.text
     assert np.linalg.norm(r.tcp_pos_m - r.tcp_pos_m[0], axis=1).max() < 1e-4

@@ -26,60 +26,22 @@ from __future__ import annotations
 import enum
 import logging
 import math
-from dataclasses import dataclass
 
 import mink
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from teleop.commands.command import Command
+from teleop.control.config import JogConfig, JogMode
+from teleop.control.safety import SafetyScaling
+from teleop.control.status import JogStatus, most_severe
 from teleop.errors import TeleopError
-from teleop.frames import matrix_to_quat
+from teleop.frames import matrix_to_quat, matrix_to_rotvec, rotvec_to_matrix
 from teleop.sim.arm_model import TCP_SITE, ArmModel
 
-__all__ = ["MAX_JOG_SPEED_MPS", "JogConfig", "JogController", "JogMode", "JogStatus", "Motion"]
+__all__ = ["JogController", "Motion"]
 
 log = logging.getLogger(__name__)
-
-MAX_JOG_SPEED_MPS = 0.25
-"""ISO 10218-1 reduced speed for manual (jogging) mode: the TCP never exceeds it."""
-
-
-class JogMode(enum.Enum):
-    """How a jog command keeps the arm moving."""
-
-    HOLD = "hold"
-    """Hold-to-jog: motion only while the command keeps arriving; a smooth halt after ``hold_timeout_s``."""
-    LATCHED = "latched"
-    """The paper's reading: motion continues until STOP or another command."""
-
-
-class JogStatus(enum.Enum):
-    """What the controller did this tick, most severe first in :data:`_SEVERITY`."""
-
-    OK = "OK"
-    DECELERATE_SINGULARITY = "DECELERATE_SINGULARITY"
-    HALT_SINGULARITY = "HALT_SINGULARITY"
-    JOINT_BOUND = "JOINT_BOUND"
-    COLLISION = "COLLISION"
-    FENCE = "FENCE"
-    TIMEOUT = "TIMEOUT"
-    NOTHING_TO_GRIP = "NOTHING_TO_GRIP"
-
-
-_SEVERITY = (
-    JogStatus.HALT_SINGULARITY,
-    JogStatus.JOINT_BOUND,
-    JogStatus.COLLISION,
-    JogStatus.FENCE,
-    JogStatus.DECELERATE_SINGULARITY,
-    JogStatus.NOTHING_TO_GRIP,
-    JogStatus.TIMEOUT,
-)
-
-
-_HALT_SCALE = 0.05
-"""A singularity slowdown below this fraction of the jog speed halts instead (MoveIt Servo's hard stop)."""
 
 
 class Motion(enum.Enum):
@@ -89,144 +51,6 @@ class Motion(enum.Enum):
     JOG = "jog"
     RETURN = "return"
     LOOP = "loop"
-
-
-def _vec3(v, name: str) -> tuple[float, float, float]:
-    t = tuple(float(x) for x in v)
-    if len(t) != 3 or not all(math.isfinite(x) for x in t):
-        raise TeleopError(f"JogConfig.{name}: expected 3 finite numbers [m], got {v!r}")
-    return t  # type: ignore[return-value]
-
-
-@dataclass(frozen=True)
-class JogConfig:
-    """Jogging speeds, limits and safety thresholds (SI units).
-
-    Attributes:
-        mode: hold-to-jog (default) or latched.
-        linear_speed_mps: TCP jog speed, at most :data:`MAX_JOG_SPEED_MPS`.
-        angular_speed_rps: tool rotation speed about the TCP.
-        linear_accel_mps2: TCP acceleration (and braking) limit. A command that lasts one glove sample
-            accelerates for at most three ticks (30 ms), keeps that speed until the hold timeout and
-            brakes: 0.2 m/s² moves the TCP by at most 0.7 mm, under the 1 mm the issue asks for.
-        angular_accel_rps2: rotation acceleration limit (one glove sample: about 2 mrad, which moves a
-            point 5 cm from the TCP by 0.1 mm).
-        hold_fresh_s: in hold mode a motion speeds up only while its command is fresh (arrived within
-            this before the tick starts: one glove period plus margin); a stale command keeps its speed.
-        hold_timeout_s: in hold mode, halt smoothly when no command arrived for longer than this.
-        fence_lower_m, fence_upper_m: the workspace fence box of the TCP, world frame.
-        singularity_decelerate_cond: Jacobian condition number above which motion towards a singularity
-            slows down (11.4 at home; 30 is J5 at about 11 deg).
-        singularity_halt_cond: ... and halts (80 is J5 at about 4 deg).
-        joint_margin_rad: motion halts this far before a joint limit.
-        joint_speed_fraction: fraction of the IRB 140's maximum joint speeds the IK may use.
-        joint_brake_accel_rps2: a joint moving towards its limit slows so that it could stop at this
-            deceleration before the margin.
-        collision_slowdown_distance_m: arm-table/floor distance below which approaching motion slows down.
-        collision_stop_distance_m: ... and at which it stops.
-        ik_damping: Levenberg-Marquardt damping of the IK.
-        damping_task_cost: cost of the joint-velocity damping task.
-        tracking_tolerance_m, tracking_tolerance_rad: a tick whose IK solution misses the target by more
-            halts (the target is pulled back to the reached pose).
-        goal_tolerance_m, goal_tolerance_rad: a saved pose counts as reached within these.
-    """
-
-    mode: JogMode = JogMode.HOLD
-    linear_speed_mps: float = 0.10
-    angular_speed_rps: float = 0.5
-    linear_accel_mps2: float = 0.2
-    angular_accel_rps2: float = 1.0
-    hold_fresh_s: float = 0.02
-    hold_timeout_s: float = 0.1
-    fence_lower_m: tuple[float, float, float] = (0.30, -0.45, 0.27)
-    fence_upper_m: tuple[float, float, float] = (0.80, 0.45, 0.80)
-    singularity_decelerate_cond: float = 30.0
-    singularity_halt_cond: float = 80.0
-    joint_margin_rad: float = math.radians(2.0)
-    joint_speed_fraction: float = 0.25
-    joint_brake_accel_rps2: float = 1.0
-    collision_slowdown_distance_m: float = 0.05
-    collision_stop_distance_m: float = 0.015
-    ik_damping: float = 1e-6
-    damping_task_cost: float = 1e-4
-    tracking_tolerance_m: float = 5e-4
-    tracking_tolerance_rad: float = 5e-3
-    goal_tolerance_m: float = 1e-4
-    goal_tolerance_rad: float = 1e-3
-
-    def __post_init__(self) -> None:
-        if isinstance(self.mode, str):
-            try:
-                object.__setattr__(self, "mode", JogMode(self.mode.lower()))
-            except ValueError:
-                raise TeleopError(
-                    f"JogConfig.mode: expected 'hold' or 'latched', got {self.mode!r}"
-                ) from None
-        if not isinstance(self.mode, JogMode):
-            raise TeleopError(f"JogConfig.mode: expected a JogMode, got {self.mode!r}")
-        if not (
-            math.isfinite(self.linear_speed_mps)
-            and 0.0 < self.linear_speed_mps <= MAX_JOG_SPEED_MPS
-        ):
-            raise TeleopError(
-                f"JogConfig.linear_speed_mps: expected 0 < speed <= {MAX_JOG_SPEED_MPS} m/s "
-                f"(ISO 10218-1 reduced speed), got {self.linear_speed_mps!r}"
-            )
-        positive = (
-            "angular_speed_rps",
-            "linear_accel_mps2",
-            "angular_accel_rps2",
-            "hold_fresh_s",
-            "hold_timeout_s",
-            "joint_margin_rad",
-            "joint_brake_accel_rps2",
-            "collision_slowdown_distance_m",
-            "tracking_tolerance_m",
-            "tracking_tolerance_rad",
-            "goal_tolerance_m",
-            "goal_tolerance_rad",
-        )
-        for name in positive:
-            v = getattr(self, name)
-            if (
-                isinstance(v, bool)
-                or not isinstance(v, (int, float))
-                or not math.isfinite(v)
-                or v <= 0
-            ):
-                raise TeleopError(f"JogConfig.{name}: expected a finite number > 0, got {v!r}")
-        if self.angular_speed_rps > 2.0:
-            raise TeleopError(
-                f"JogConfig.angular_speed_rps: expected at most 2 rad/s, got {self.angular_speed_rps!r}"
-            )
-        if self.hold_fresh_s > self.hold_timeout_s:
-            raise TeleopError(
-                f"JogConfig: expected hold_fresh_s <= hold_timeout_s, got {self.hold_fresh_s!r} and {self.hold_timeout_s!r}"
-            )
-        if not 0.0 < self.joint_speed_fraction <= 1.0:
-            raise TeleopError(
-                f"JogConfig.joint_speed_fraction: expected (0, 1], got {self.joint_speed_fraction!r}"
-            )
-        if not 1.0 < self.singularity_decelerate_cond < self.singularity_halt_cond:
-            raise TeleopError(
-                "JogConfig: expected 1 < singularity_decelerate_cond < singularity_halt_cond, got "
-                f"{self.singularity_decelerate_cond!r} and {self.singularity_halt_cond!r}"
-            )
-        if not 0.0 <= self.collision_stop_distance_m < self.collision_slowdown_distance_m:
-            raise TeleopError(
-                "JogConfig: expected 0 <= collision_stop_distance_m < collision_slowdown_distance_m, got "
-                f"{self.collision_stop_distance_m!r} and {self.collision_slowdown_distance_m!r}"
-            )
-        if self.ik_damping < 0 or self.damping_task_cost < 0:
-            raise TeleopError("JogConfig: ik_damping and damping_task_cost must be >= 0")
-        lo = _vec3(self.fence_lower_m, "fence_lower_m")
-        hi = _vec3(self.fence_upper_m, "fence_upper_m")
-        if not all(a < b for a, b in zip(lo, hi, strict=True)):
-            raise TeleopError(
-                f"JogConfig: expected fence_lower_m < fence_upper_m on every axis, got {lo} and {hi}"
-            )
-        object.__setattr__(self, "fence_lower_m", lo)
-        object.__setattr__(self, "fence_upper_m", hi)
 
 
 def _ramp(current: NDArray, desired: NDArray, max_change: float) -> NDArray:
@@ -241,32 +65,6 @@ def _ramp(current: NDArray, desired: NDArray, max_change: float) -> NDArray:
 def _cap_norm(x: NDArray, limit: float) -> NDArray:
     n = float(np.linalg.norm(x))
     return x if n <= limit else x * (limit / n)
-
-
-def _rotvec_matrix(w: NDArray) -> NDArray:
-    """Rotation matrix of the rotation vector ``w`` (Rodrigues)."""
-    theta = float(np.linalg.norm(w))
-    if theta < 1e-12:
-        return np.eye(3)
-    k = w / theta
-    kx = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
-    return np.eye(3) + math.sin(theta) * kx + (1.0 - math.cos(theta)) * (kx @ kx)
-
-
-def _matrix_rotvec(r: NDArray) -> NDArray:
-    """Rotation vector of the rotation matrix ``r`` (angle in [0, pi])."""
-    cos = max(-1.0, min(1.0, (float(np.trace(r)) - 1.0) / 2.0))
-    axis = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]])
-    s = float(np.linalg.norm(axis)) / 2.0
-    theta = math.atan2(s, cos)
-    if theta < 1e-9:
-        return axis / 2.0
-    if math.pi - theta < 1e-6:  # near pi: axis from the symmetric part
-        m = (r + np.eye(3)) / 2.0
-        k = int(np.argmax(np.diag(m)))
-        v = m[:, k] / math.sqrt(max(m[k, k], 1e-12))
-        return v * theta
-    return axis * (theta / (2.0 * s))
 
 
 class JogController:
@@ -300,7 +98,7 @@ class JogController:
         )
         self.damping_task = mink.DampingTask(model, cost=cfg.damping_task_cost)
         self.tasks = [self.frame_task, self.damping_task]
-        self._joint_speed_limit = self.arm.max_speed_rps * cfg.joint_speed_fraction
+        self.safety = SafetyScaling(cfg, self.arm)
         speeds = {
             n: float(s) * cfg.joint_speed_fraction
             for n, s in zip(self.arm.joint_names, self.arm.max_speed_rps, strict=True)
@@ -320,8 +118,6 @@ class JogController:
             mink.VelocityLimit(model, speeds),
             self.collision_limit,
         ]
-        self._fence_lo = np.array(cfg.fence_lower_m)
-        self._fence_hi = np.array(cfg.fence_upper_m)
         self.reset(np.asarray(cell.arm_q(), dtype=np.float64), t0_s=t0_s)
 
     # -- state -------------------------------------------------------------------------------------------
@@ -439,7 +235,7 @@ class JogController:
         # RETURN / LOOP: straight line (position) and a fixed-axis rotation to the goal, at jog speed
         p_goal, r_goal = self.saved_poses[self.loop_index]
         e_p = p_goal - self.p_target
-        e_r = _matrix_rotvec(r_goal @ self.r_target.T)
+        e_r = matrix_to_rotvec(r_goal @ self.r_target.T)
         dp, dr = float(np.linalg.norm(e_p)), float(np.linalg.norm(e_r))
         if dp < cfg.goal_tolerance_m and dr < cfg.goal_tolerance_rad:
             self.p_target, self.r_target = p_goal.copy(), r_goal.copy()
@@ -455,30 +251,6 @@ class JogController:
         if dr > 0:
             k = min(k, cfg.angular_speed_rps / dr, math.sqrt(2.0 * cfg.angular_accel_rps2 / dr))
         return e_p * k, e_r * k
-
-    def _fence_brake(self, v: NDArray, flags: set[JogStatus]) -> NDArray:
-        """Limit each velocity component so the TCP can stop on the fence (v <= sqrt(2 a d))."""
-        a = self.config.linear_accel_mps2
-        out = v.copy()
-        for i in range(3):
-            if out[i] > 0:
-                vmax = math.sqrt(2.0 * a * max(0.0, self._fence_hi[i] - self.p_target[i]))
-                if out[i] > vmax:
-                    out[i] = vmax
-                    flags.add(JogStatus.FENCE)
-            elif out[i] < 0:
-                vmax = math.sqrt(2.0 * a * max(0.0, self.p_target[i] - self._fence_lo[i]))
-                if -out[i] > vmax:
-                    out[i] = -vmax
-                    flags.add(JogStatus.FENCE)
-        return out
-
-    def _fence_clip(self, p: NDArray) -> NDArray:
-        """Keep a target inside the fence; a target already outside (a fence that excludes the start) may
-        only move back in, never jump onto the fence."""
-        lo = np.minimum(self._fence_lo, self.p_target)
-        hi = np.maximum(self._fence_hi, self.p_target)
-        return np.clip(p, lo, hi)
 
     def _solve(self, p: NDArray, r: NDArray, dt_s: float) -> NDArray | None:
         """Joint velocity [rad/s] that takes the TCP towards pose (p, r), or None when the QP fails."""
@@ -521,28 +293,25 @@ class JogController:
             w_des = _cap_norm(w_des, float(np.linalg.norm(self.w)))
         self.v = _ramp(self.v, v_des, cfg.linear_accel_mps2 * dt_s)
         self.w = _ramp(self.w, w_des, cfg.angular_accel_rps2 * dt_s)
-        self.v = self._fence_brake(self.v, flags)
+        self.v, hit = self.safety.fence_brake(self.v, self.p_target)
+        if hit is not None:
+            flags.add(hit)
         if self._timed_out and self.moving:
             flags.add(JogStatus.TIMEOUT)
         if not self.moving:
             self._finish(flags)
             return self.q.copy()
 
-        # near a singularity the joint speeds a twist needs grow without bound: scale the twist so that no
-        # joint needs more than 90 % of its speed limit, so that the QP's VelocityLimit never bends the path
-        qd_free = np.linalg.lstsq(
-            self.arm.jacobian(self.q), np.concatenate([self.v, self.w]), rcond=None
-        )[0]
-        need = np.abs(qd_free) / (0.9 * self._joint_speed_limit)
-        pre = 1.0 / float(need.max()) if need.max() > 1.0 else 1.0
-        if pre < 1.0:
-            flags.add(JogStatus.DECELERATE_SINGULARITY)
-        p_new = self._fence_clip(self.p_target + self.v * (pre * dt_s))
-        r_new = _rotvec_matrix(self.w * (pre * dt_s)) @ self.r_target
+        safety = self.safety
+        pre, why = safety.twist_prescale(self.q, self.v, self.w)
+        if why is not None:
+            flags.add(why)
+        p_new = safety.fence_clip(self.p_target + self.v * (pre * dt_s), self.p_target)
+        r_new = rotvec_to_matrix(self.w * (pre * dt_s)) @ self.r_target
         qd = self._solve(p_new, r_new, dt_s)
         if qd is None:
             log.warning("IK: no solution at t = %.3f s; halting", self.t)
-            near = self._near_joint_limit(self.q)
+            near = safety.near_joint_limit(self.q)
             self._halt(flags, JogStatus.JOINT_BOUND if near else JogStatus.COLLISION)
             self._finish(flags)
             return self.q.copy()
@@ -550,31 +319,17 @@ class JogController:
 
         # safety scaling (MoveIt Servo): towards a joint limit, a singularity, the table
         step_q = qd * dt_s
-        scale = self._joint_brake_scale(qd, flags)
         cond_new = self.arm.condition_number(q_new)
-        if cond_new > cfg.singularity_decelerate_cond and cond_new > self.cond:
-            s = (cfg.singularity_halt_cond - cond_new) / (
-                cfg.singularity_halt_cond - cfg.singularity_decelerate_cond
-            )
-            if (
-                s <= _HALT_SCALE
-            ):  # the slowdown has all but stopped the arm: call it a halt, and hold
-                flags.add(JogStatus.HALT_SINGULARITY)
-                s = 0.0
-            else:
-                flags.add(JogStatus.DECELERATE_SINGULARITY)
-            scale = min(scale, s)
-        d_slow = cfg.collision_slowdown_distance_m
-        d_new = self.arm.min_obstacle_distance(q_new, d_slow)
-        if d_new < d_slow:
-            d_now = self.arm.min_obstacle_distance(self.q, d_slow)
-            if d_new < d_now:
-                s = (d_new - cfg.collision_stop_distance_m) / (
-                    d_slow - cfg.collision_stop_distance_m
-                )
-                flags.add(JogStatus.COLLISION)
-                scale = min(scale, max(0.0, s))
-        if scale > 0.0 and self._pushes_joint_bound(p_new, r_new, dt_s):
+        scale = 1.0
+        for s, why in (
+            safety.joint_brake(self.q, qd),
+            safety.singularity(cond_new, self.cond),
+            safety.collision(q_new, self.q),
+        ):
+            if why is not None:
+                flags.add(why)
+                scale = min(scale, s)
+        if scale > 0.0 and safety.pushes_joint_bound(self.q, p_new, r_new, dt_s):
             flags.add(JogStatus.JOINT_BOUND)
             scale = 0.0
         if scale <= 0.0:
@@ -582,18 +337,18 @@ class JogController:
             self._finish(flags)
             return self.q.copy()
         if scale < 1.0:
-            p_new = self._fence_clip(self.p_target + self.v * (pre * scale * dt_s))
-            r_new = _rotvec_matrix(self.w * (pre * scale * dt_s)) @ self.r_target
+            p_new = safety.fence_clip(self.p_target + self.v * (pre * scale * dt_s), self.p_target)
+            r_new = rotvec_to_matrix(self.w * (pre * scale * dt_s)) @ self.r_target
             q_new = self.q + step_q * scale
 
         # the IK must have reached the target; otherwise a limit binds: halt rather than drift or jump
         p_got, r_got = self.arm.fk(q_new)
         err_p = float(np.linalg.norm(p_got - p_new))
-        err_r = float(np.linalg.norm(_matrix_rotvec(r_new @ r_got.T)))
+        err_r = float(np.linalg.norm(matrix_to_rotvec(r_new @ r_got.T)))
         if err_p > cfg.tracking_tolerance_m or err_r > cfg.tracking_tolerance_rad:
-            if self._near_joint_limit(q_new):
+            if safety.near_joint_limit(q_new):
                 why = JogStatus.JOINT_BOUND
-            elif self.arm.min_obstacle_distance(q_new, d_slow) < d_slow:
+            elif safety.near_obstacle(q_new):
                 why = JogStatus.COLLISION
             else:
                 why = JogStatus.HALT_SINGULARITY
@@ -613,40 +368,6 @@ class JogController:
         self._finish(flags)
         return self.q.copy()
 
-    def _joint_brake_scale(self, qd: NDArray, flags: set[JogStatus]) -> float:
-        """Scale so every joint moving towards a limit can still stop before the margin (qd <= sqrt(2 a d))."""
-        cfg = self.config
-        lo = self.arm.q_lower + cfg.joint_margin_rad
-        hi = self.arm.q_upper - cfg.joint_margin_rad
-        d = np.where(qd > 0, hi - self.q, self.q - lo)
-        vmax = np.sqrt(2.0 * cfg.joint_brake_accel_rps2 * np.maximum(d, 0.0))
-        speed = np.abs(qd)
-        over = speed > vmax
-        if not np.any(over):
-            return 1.0
-        flags.add(JogStatus.JOINT_BOUND)
-        return float(np.min(vmax[over] / speed[over]))
-
-    def _pushes_joint_bound(self, p_new: NDArray, r_new: NDArray, dt_s: float) -> bool:
-        """Whether a joint sits on its limit margin and the target would push it further (MoveIt Servo's
-        check; without it the QP holds that joint and the others drift the tool sideways)."""
-        cfg = self.config
-        lo = self.arm.q_lower + cfg.joint_margin_rad
-        hi = self.arm.q_upper - cfg.joint_margin_rad
-        at_lo = self.q - lo < 1e-3
-        at_hi = hi - self.q < 1e-3
-        if not (np.any(at_lo) or np.any(at_hi)):
-            return False
-        jac = self.arm.jacobian(self.q)
-        p_now, r_now = self.arm.fk(self.q)
-        err = np.concatenate([p_new - p_now, _matrix_rotvec(r_new @ r_now.T)])
-        qd_free = np.linalg.lstsq(jac, err / dt_s, rcond=None)[0]
-        return bool(np.any(at_hi & (qd_free > 1e-9)) or np.any(at_lo & (qd_free < -1e-9)))
-
-    def _near_joint_limit(self, q: NDArray) -> bool:
-        m = self.config.joint_margin_rad + math.radians(0.5)
-        return bool(np.any(q < self.arm.q_lower + m) or np.any(q > self.arm.q_upper - m))
-
     def _finish(self, flags: set[JogStatus]) -> None:
         self.flags = frozenset(flags)
-        self.status = next((s for s in _SEVERITY if s in flags), JogStatus.OK)
+        self.status = most_severe(self.flags)
