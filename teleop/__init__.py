@@ -1,8 +1,8 @@
-"""The teleoperation stage: commands, the MuJoCo cell, jogging, the session loop, recording, the CLI.
+"""The teleoperation stage: commands, the MuJoCo cell, jogging, the session, recording, the CLI.
 
-The command names are imported at once; the names that need mujoco, mink or rerun (the cell, the jogging
-controller, the recorder, the script runner) are imported on first use, so ``import teleop`` and the
-command line's ``--help`` stay fast.
+The command names are imported at once; the names that need mujoco, mink or rerun (the cell, the
+jogging controller, the recorder, the script runner) are imported on first use, so ``import teleop``
+and the command line's ``--help`` stay fast.
 """
 
 from importlib import import_module
@@ -10,15 +10,17 @@ from importlib import import_module
 from teleop.commands.command import Command
 from teleop.commands.command_map import CommandMap
 from teleop.commands.script import ScriptEntry, format_command_script, parse_command_script
-from teleop.errors import CommandError, ModelError, TeleopError
+from teleop.errors import CommandError, ControlError, ModelError, TeleopError
 
 _LAZY = {
     "ArmModel": "teleop.sim.arm_model",
     "Cell": "teleop.sim.cell",
+    "ControlLoop": "teleop.control.loop",
     "JogConfig": "teleop.control.config",
     "JogController": "teleop.control.controller",
     "JogMode": "teleop.control.config",
     "JogStatus": "teleop.control.status",
+    "TickState": "teleop.control.loop",
     "JogRun": "teleop.control.script_runner",
     "run_script": "teleop.control.script_runner",
     "Recorder": "teleop.recording.recorder",
@@ -46,6 +48,7 @@ __all__ = [
     "Command",
     "CommandError",
     "CommandMap",
+    "ControlError",
     "ModelError",
     "ScriptEntry",
     "TeleopError",

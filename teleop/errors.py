@@ -12,4 +12,8 @@ class CommandError(TeleopError):
 
 
 class ModelError(TeleopError):
-    """An MJCF model is missing, fails to compile, or lacks a required body, site, joint or actuator."""
+    """An MJCF model is missing, fails to compile, or lacks a body, site, joint or actuator."""
+
+
+class ControlError(TeleopError):
+    """The control loop cannot run: a control period that is not whole physics steps."""

@@ -1,17 +1,17 @@
-"""The end-to-end session: glove source → spotter → command map → jogging controller → cell → recorder.
+"""The end-to-end session: glove source → spotter → command map → control loop → recorder.
 
-The glove's sample clock drives everything (DESIGN §4). Session time ``s`` is the sample's ``t`` minus
-the first sample's ``t``. The control loop ticks every ``control_period_s`` (100 Hz); tick ``k`` starts
-at ``s = k * control_period_s``. The interleaving is the one of :func:`teleop.control.script_runner.run_script`:
-when a sample arrives at ``s``, every tick that starts before ``s`` runs first, then the sample is spotted
-and its command handed to the controller (on the controller's clock), so the tick starting at ``s`` sees
-it. After the last sample (or at ``duration_s``) the ticks up to the end time run. Nothing waits on the
-wall clock: a replay or simulated glove runs as fast as the CPU allows, a serial glove at its own pace
-(its iterator blocks until the next record).
+The glove's sample clock drives everything (DESIGN §4). Session time ``s`` is the sample's ``t``
+minus the first sample's ``t``. The :class:`~teleop.control.loop.ControlLoop` ticks every
+``control_period_s`` (100 Hz); tick ``k`` starts at ``s = k * control_period_s``. When a sample
+arrives at ``s``, every tick that starts before ``s`` runs first, then the sample is spotted and its
+command handed to the loop, so the tick starting at ``s`` sees it (the interleaving of
+:func:`teleop.control.script_runner.run_script`). After the last sample (or at ``duration_s``) the
+ticks up to the end time run. Nothing waits on the wall clock: a replay or simulated glove runs as
+fast as the CPU allows, a serial glove at its own pace (its iterator blocks until the next record).
 
-Every sample's spot command goes to :meth:`JogController.command` — ``NONE`` included, which the
-controller ignores (nothing spotted is not an arrival, so hold-to-jog times out); repeats of a one-shot
-command fire once per arrival run, and VACUUM_ON/OFF reach the cell's suction through the controller.
+Every sample's spot command goes to the controller — ``NONE`` included, which the jogging controller
+ignores (nothing spotted is not an arrival, so hold-to-jog times out); repeats of a one-shot command
+fire once per arrival run, and VACUUM_ON/OFF reach the cell's suction through the controller.
 """
 
 from __future__ import annotations
@@ -29,13 +29,13 @@ from glove.layout import SAMPLE_PERIOD_S
 from glove.source import GloveSource
 from teleop.commands.command import Command
 from teleop.commands.command_map import CommandMap
+from teleop.control.loop import CONTROL_PERIOD_S, TIME_EPS_S, ControlLoop
 from teleop.errors import TeleopError
+from teleop.protocols import Controller, GestureSpotter, RobotCell, SessionRecorder
 
 __all__ = ["Session", "SessionConfig", "SessionError", "SessionResult"]
 
 log = logging.getLogger(__name__)
-
-_EPS_S = 1e-9
 
 
 class SessionError(TeleopError):
@@ -52,7 +52,7 @@ class SessionConfig:
             period, so the last sample's command is acted on).
     """
 
-    control_period_s: float = 0.01
+    control_period_s: float = CONTROL_PERIOD_S
     tail_s: float = SAMPLE_PERIOD_S
 
     def __post_init__(self) -> None:
@@ -132,30 +132,34 @@ class SessionResult:
 
 
 class Session:
-    """Wires one glove source, spotter, command map, jogging controller and cell (and a recorder).
+    """Wires one glove source, spotter, command map, controller and cell (and a recorder).
 
     Args:
         source: the glove stream (serial, replay or simulated); closed by the caller.
-        spotter: a :class:`spotting.spotter.Spotter`; reset at the start of :meth:`run`.
+        spotter: e.g. a :class:`spotting.spotter.Spotter`; reset at the start of :meth:`run`.
         command_map: (gesture, button) → command; must know every gesture class of the spotter.
-        controller: a :class:`teleop.control.jogging.JogController` driving ``cell``.
-        cell: the :class:`teleop.sim.cell.Cell`.
-        recorder: a :class:`teleop.recording.recorder.Recorder`, or None.
+        controller: e.g. a :class:`teleop.control.controller.JogController` driving ``cell``.
+        cell: e.g. the :class:`teleop.sim.cell.Cell`.
+        recorder: e.g. a :class:`teleop.recording.recorder.Recorder`, or None.
         config: the clock settings.
+
+    Attributes:
+        loop: the control loop; add listeners to it (:meth:`ControlLoop.add_listener`) before
+            :meth:`run` to watch every tick.
 
     Raises:
         CommandError: the command map lacks some of the spotter's gesture classes (named).
-        SessionError: the control period is not a whole number of physics steps.
+        ControlError: the control period is not a whole number of physics steps.
     """
 
     def __init__(
         self,
         source: GloveSource,
-        spotter,
+        spotter: GestureSpotter,
         command_map: CommandMap,
-        controller,
-        cell,
-        recorder=None,
+        controller: Controller,
+        cell: RobotCell,
+        recorder: SessionRecorder | None = None,
         config: SessionConfig | None = None,
     ) -> None:
         self.source = source
@@ -166,13 +170,10 @@ class Session:
         self.recorder = recorder
         self.config = config if config is not None else SessionConfig()
         command_map.check_gestures(spotter.gesture_classes)
-        dt = self.config.control_period_s
-        n_phys = round(dt / cell.physics_dt_s)
-        if n_phys < 1 or abs(n_phys * cell.physics_dt_s - dt) > 1e-9:
-            raise SessionError(
-                f"Session: the control period {dt} s is not a whole number of physics steps ({cell.physics_dt_s} s)"
-            )
-        self._n_phys = n_phys
+        self.loop = ControlLoop(
+            controller, cell, recorder=recorder, control_period_s=self.config.control_period_s
+        )
+        self._ran = False
 
     def run(
         self,
@@ -180,6 +181,8 @@ class Session:
         progress: Callable[[int, int | None], None] | None = None,
     ) -> SessionResult:
         """Run until the source ends, ``duration_s`` of session time, or KeyboardInterrupt.
+
+        A session runs once (its loop's clock and trace carry on otherwise).
 
         Args:
             duration_s: stop at this session time [s] (samples at or after it are not read).
@@ -191,49 +194,22 @@ class Session:
                     f"Session.run: duration_s must be a finite number > 0, got {duration_s!r}"
                 )
             duration_s = float(duration_s)
+        if self._ran:
+            raise SessionError("Session.run: a session runs once; build a new one to run again")
+        self._ran = True
         wall0 = time.perf_counter()
-        cfg = self.config
-        dt = cfg.control_period_s
-        ctrl, cell, rec, spotter = self.controller, self.cell, self.recorder, self.spotter
+        loop, rec, spotter = self.loop, self.recorder, self.spotter
         try:
             total: int | None = len(self.source)  # type: ignore[arg-type]
         except TypeError:
             total = None
         spotter.reset()
-        if rec is not None:
-            rec.log_model(cell.model)
         net1_names = list(spotter.gesture_classes)
         net2_names = list(spotter.nongesture_classes) or None
 
-        tick_t: list[float] = []
-        pos: list[NDArray] = []
-        quat: list[NDArray] = []
-        status_ticks: dict[str, int] = {}
         cmd_samples: dict[str, int] = {}
         cmd_runs: dict[str, int] = {}
         spots: list[tuple[float, str | None]] = []
-        ctrl_t0 = ctrl.t
-        state = {"k": 0}
-
-        def tick_until(s_end: float) -> None:
-            # run every tick that starts before s_end
-            while state["k"] * dt < s_end - _EPS_S:
-                q_target = ctrl.step(dt)
-                cell.set_arm_target(q_target)
-                cell.step(self._n_phys)
-                state["k"] += 1
-                t = state["k"] * dt
-                p, qw = cell.tcp_pose()
-                tick_t.append(t)
-                pos.append(p)
-                quat.append(qw)
-                name = ctrl.status.name
-                status_ticks[name] = status_ticks.get(name, 0) + 1
-                if rec is not None:
-                    rec.log_bodies(t, cell.model, cell.data)
-                    rec.log_tcp(t, p, qw)
-                    rec.log_status(t, ctrl.status)
-
         t_first: float | None = None
         s_prev = -math.inf
         n = 0
@@ -251,14 +227,17 @@ class Session:
                         f"glove sample {n}: time {sample.t!r} s is before the previous sample's "
                         f"{s_prev + t_first!r} s; expected a non-decreasing sample clock"
                     )
-                if duration_s is not None and s >= duration_s - _EPS_S:
+                if duration_s is not None and s >= duration_s - TIME_EPS_S:
                     end_s = duration_s
                     break
                 s_prev = s
-                tick_until(s)
+                loop.run_until(s)
                 spot = spotter.push(sample)
                 cmd = self.command_map.lookup(spot.gesture, sample.button)
-                ctrl.command(cmd, ctrl_t0 + s)
+                if rec is not None:
+                    rec.log_glove(s, n, sample.angles, sample.button)
+                    rec.log_spot(s, spot, net1_names=net1_names, net2_names=net2_names)
+                loop.command(cmd, s)
                 label = cmd.label
                 cmd_samples[label] = cmd_samples.get(label, 0) + 1
                 if cmd is not last_cmd:
@@ -266,30 +245,28 @@ class Session:
                 if spot.gesture != last_gesture or n == 0:
                     spots.append((s, spot.gesture))
                     last_gesture = spot.gesture
-                if rec is not None:
-                    rec.log_glove(s, n, sample.angles, sample.button)
-                    rec.log_spot(s, spot, net1_names=net1_names, net2_names=net2_names)
-                    if cmd is not last_cmd:
-                        rec.log_command(s, cmd)
                 last_cmd = cmd
                 n += 1
                 if progress is not None:
                     progress(n, total)
             if end_s is None:
-                end_s = s_prev + cfg.tail_s if n else 0.0
+                end_s = s_prev + self.config.tail_s if n else 0.0
                 if duration_s is not None:
                     end_s = min(end_s, duration_s)
-            tick_until(end_s)
+            loop.run_until(end_s)
         except KeyboardInterrupt:
             interrupted = True
             log.info("session interrupted after %d samples", n)
-        k = state["k"]
-        p_end, q_end = cell.tcp_pose()
-        boxes = {name: (p.tolist(), q.tolist()) for name, (p, q) in cell.box_poses().items()}
+        trace = loop.trace()
+        status_ticks: dict[str, int] = {}
+        for st in trace.status:
+            status_ticks[st.name] = status_ticks.get(st.name, 0) + 1
+        p_end, q_end = self.cell.tcp_pose()
+        boxes = {name: (p.tolist(), q.tolist()) for name, (p, q) in self.cell.box_poses().items()}
         return SessionResult(
             samples=n,
-            ticks=k,
-            sim_s=k * dt,
+            ticks=loop.ticks,
+            sim_s=loop.s,
             wall_s=time.perf_counter() - wall0,
             command_samples=cmd_samples,
             command_runs=cmd_runs,
@@ -299,9 +276,9 @@ class Session:
             final_tcp_pos_m=p_end.tolist(),
             final_tcp_quat_wxyz=q_end.tolist(),
             boxes=boxes,
-            attached=cell.attached(),
+            attached=self.cell.attached(),
             interrupted=interrupted,
-            tick_t_s=np.asarray(tick_t, dtype=np.float64),
-            tcp_pos_m=np.asarray(pos, dtype=np.float64).reshape(-1, 3),
-            tcp_quat_wxyz=np.asarray(quat, dtype=np.float64).reshape(-1, 4),
+            tick_t_s=trace.t_s,
+            tcp_pos_m=trace.tcp_pos_m,
+            tcp_quat_wxyz=trace.tcp_quat_wxyz,
         )

@@ -2,23 +2,23 @@
 
 Every control tick (100 Hz) :meth:`JogController.step`:
 
-1. turns the active motion into a desired TCP twist (a jog axis at jog speed; a straight line to a saved
-   pose for RETURN_TO_POSE and LOOP; zero after STOP or, in hold-to-jog, a command timeout);
+1. turns the active motion into a desired TCP twist (a jog axis at jog speed; a straight line to a
+   saved pose for RETURN_TO_POSE and LOOP; zero after STOP or, in hold-to-jog, a command timeout);
 2. ramps the twist towards it under the acceleration limits, and brakes it in front of the workspace
    fence so the TCP stops on the fence;
-3. integrates the target pose (translations along world axes; rotations about world axes through the TCP)
-   and solves mink IK on the arm-only model (FrameTask on the TCP, a small DampingTask;
-   ConfigurationLimit with a margin, VelocityLimit from the joint speeds, CollisionAvoidanceLimit of the
-   arm against the table and floor; solver daqp);
+3. integrates the target pose (translations along world axes; rotations about world axes through the
+   TCP) and solves mink IK on the arm-only model (FrameTask on the TCP, a small DampingTask;
+   ConfigurationLimit with a margin, VelocityLimit from the joint speeds, CollisionAvoidanceLimit of
+   the arm against the table and floor; solver daqp);
 4. scales the step down when it moves towards a singularity (Jacobian condition number between
    ``singularity_decelerate_cond`` and ``singularity_halt_cond``, a halt above) or towards the table
    (distance between ``collision_stop_distance_m`` and ``collision_slowdown_distance_m``);
-5. halts — keeps the joints where they are and pulls the target back to the reached pose — whenever the IK
-   cannot reach the target (a joint at its limit margin, the collision constraint, a singularity), so an
-   infeasible target never turns into a jump.
+5. halts — keeps the joints where they are and pulls the target back to the reached pose — whenever
+   the IK cannot reach the target (a joint at its limit margin, the collision constraint, a
+   singularity), so an infeasible target never turns into a jump.
 
-The joint targets are the controller's own integrated joint angles (open-loop in joint space, as a robot
-controller's interpolator), sent to the position servos of :class:`~teleop.sim.cell.Cell`.
+The joint targets are the controller's own integrated joint angles (open-loop in joint space, as a
+robot controller's interpolator), sent to the position servos of :class:`~teleop.sim.cell.Cell`.
 """
 
 from __future__ import annotations
@@ -37,7 +37,9 @@ from teleop.control.safety import SafetyScaling
 from teleop.control.status import JogStatus, most_severe
 from teleop.errors import TeleopError
 from teleop.frames import matrix_to_quat, matrix_to_rotvec, rotvec_to_matrix
+from teleop.protocols import RobotCell
 from teleop.sim.arm_model import TCP_SITE, ArmModel
+from teleop.sim.suction import SuctionResult
 
 __all__ = ["JogController", "Motion"]
 
@@ -71,17 +73,18 @@ class JogController:
     """Commands in, joint position targets out, one control tick at a time.
 
     Args:
-        cell: the simulated cell; its arm's measured joint angles are the start, and VACUUM_ON/OFF go to
-            its suction. (Any object with ``arm_q()``, ``suction_on()`` and ``suction_off()`` will do.)
+        cell: the simulated cell; its arm's measured joint angles are the start, and VACUUM_ON/OFF
+            go to its suction. (Any object with ``arm_q()``, ``suction_on()`` and ``suction_off()``
+            will do.)
         config: speeds, limits and thresholds.
         arm: the arm-only IK model (default: ``models/arm_scene.xml``).
-        t0_s: the controller's clock at the start; :meth:`command` times are on the same clock, which
-            :meth:`step` advances by its ``dt_s``.
+        t0_s: the controller's clock at the start; :meth:`command` times are on the same clock,
+            which :meth:`step` advances by its ``dt_s``.
     """
 
     def __init__(
         self,
-        cell,
+        cell: RobotCell,
         config: JogConfig | None = None,
         *,
         arm: ArmModel | None = None,
@@ -106,8 +109,8 @@ class JogController:
         self.collision_limit = mink.CollisionAvoidanceLimit(
             model,
             geom_pairs=[(list(self.arm.arm_geom_ids), list(self.arm.obstacle_geom_ids))],
-            # a backstop inside the slowdown zone: the slowdown stops the arm first, so the QP constraint
-            # never bends the path
+            # a backstop inside the slowdown zone: the slowdown stops the arm first, so the QP
+            # constraint never bends the path
             minimum_distance_from_collisions=cfg.collision_stop_distance_m / 2.0,
             collision_detection_distance=cfg.collision_stop_distance_m,
         )
@@ -120,7 +123,7 @@ class JogController:
         ]
         self.reset(np.asarray(cell.arm_q(), dtype=np.float64), t0_s=t0_s)
 
-    # -- state -------------------------------------------------------------------------------------------
+    # -- state -------------------------------------------------------------------------------------
     def reset(self, q: ArrayLike, *, t0_s: float = 0.0) -> None:
         """Start over at joint angles ``q``: no motion, no saved poses."""
         q = np.asarray(q, dtype=np.float64).copy()
@@ -142,7 +145,7 @@ class JogController:
         self._timed_out = False
         self.status = JogStatus.OK
         self.flags: frozenset[JogStatus] = frozenset()
-        self.last_suction = None
+        self.last_suction: SuctionResult | None = None
         self.cond = self.arm.condition_number(self.q)
 
     @property
@@ -159,17 +162,18 @@ class JogController:
         p, r = self.arm.fk(self.q)
         return p, matrix_to_quat(r)
 
-    # -- commands ----------------------------------------------------------------------------------------
+    # -- commands ----------------------------------------------------------------------------------
     def command(self, cmd: Command, t_s: float) -> None:
         """A command arrives at time ``t_s`` (the controller's clock).
 
-        Repeats of a one-shot command (SAVE_POSE, VACUUM_ON, VACUUM_OFF) while it keeps arriving fire only
-        once: a gesture held for a second arrives ~66 times.
+        Repeats of a one-shot command (SAVE_POSE, VACUUM_ON, VACUUM_OFF) while it keeps arriving
+        fire only once: a gesture held for a second arrives ~66 times.
         """
         if not isinstance(cmd, Command):
             raise TeleopError(f"JogController.command: expected a Command, got {cmd!r}")
         if cmd is Command.NONE:
-            return  # nothing spotted: not an arrival (hold-to-jog times out), latched motion continues
+            # nothing spotted: not an arrival (hold-to-jog times out), latched motion continues
+            return
         t_s = float(t_s)
         repeat = cmd is self._last_command and t_s - self._last_seen_s <= self.config.hold_timeout_s
         self._last_command = cmd
@@ -210,7 +214,7 @@ class JogController:
             self.cell.suction_off()
             self.last_suction = None
 
-    # -- the control tick --------------------------------------------------------------------------------
+    # -- the control tick --------------------------------------------------------------------------
     def _desired_twist(self, flags: set[JogStatus]) -> tuple[NDArray, NDArray]:
         cfg = self.config
         zero = np.zeros(3)
@@ -227,12 +231,15 @@ class JogController:
             return zero, zero
         if self.motion is Motion.JOG:
             c = self.jog_command
+            if c is None or c.axis is None or c.sign is None:  # JOG always has a jog command
+                return zero, zero
             axis = np.zeros(3)
             axis[c.axis] = c.sign
             if c.is_translation:
                 return axis * cfg.linear_speed_mps, zero
             return zero, axis * cfg.angular_speed_rps
-        # RETURN / LOOP: straight line (position) and a fixed-axis rotation to the goal, at jog speed
+        # RETURN / LOOP: a straight line (position) and a fixed-axis rotation to the goal, at jog
+        # speed
         p_goal, r_goal = self.saved_poses[self.loop_index]
         e_p = p_goal - self.p_target
         e_r = matrix_to_rotvec(r_goal @ self.r_target.T)
@@ -244,7 +251,8 @@ class JogController:
             else:
                 self.loop_index = (self.loop_index + 1) % len(self.saved_poses)
             return zero, zero
-        # the largest k such that k * e stays within speed and within braking distance, on both parts
+        # the largest k such that k * e stays within speed and within braking distance, on both
+        # parts
         k = math.inf
         if dp > 0:
             k = min(k, cfg.linear_speed_mps / dp, math.sqrt(2.0 * cfg.linear_accel_mps2 / dp))
@@ -253,7 +261,7 @@ class JogController:
         return e_p * k, e_r * k
 
     def _solve(self, p: NDArray, r: NDArray, dt_s: float) -> NDArray | None:
-        """Joint velocity [rad/s] that takes the TCP towards pose (p, r), or None when the QP fails."""
+        """Joint velocity [rad/s] towards the TCP pose (p, r), or None when the QP fails."""
         self.configuration.update(self.q)
         self.frame_task.set_target(
             mink.SE3.from_rotation_and_translation(mink.SO3.from_matrix(r), p)
@@ -341,7 +349,8 @@ class JogController:
             r_new = rotvec_to_matrix(self.w * (pre * scale * dt_s)) @ self.r_target
             q_new = self.q + step_q * scale
 
-        # the IK must have reached the target; otherwise a limit binds: halt rather than drift or jump
+        # the IK must have reached the target; otherwise a limit binds: halt rather than drift
+        # or jump
         p_got, r_got = self.arm.fk(q_new)
         err_p = float(np.linalg.norm(p_got - p_new))
         err_r = float(np.linalg.norm(matrix_to_rotvec(r_new @ r_got.T)))

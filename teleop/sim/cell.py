@@ -1,4 +1,4 @@
-"""The simulated robot cell: the MuJoCo model and data of the arm, the table, the tray and the boxes."""
+"""The simulated robot cell: MuJoCo model and data of the arm, the table, the tray and the boxes."""
 
 from __future__ import annotations
 
@@ -33,8 +33,9 @@ TRAY_SITE = "tray_centre"
 class Cell:
     """The arm with its suction tool, the table, the tray and three boxes on free joints.
 
-    The arm is driven by position actuators (:meth:`set_arm_target`); :meth:`step` advances the physics by
-    whole time steps (2 ms in ``models/cell.xml``). Construction resets to the ``home`` keyframe.
+    The arm is driven by position actuators (:meth:`set_arm_target`); :meth:`step` advances the
+    physics by whole time steps (2 ms in ``models/cell.xml``). Construction resets to the ``home``
+    keyframe.
 
     Args:
         path: MJCF file; default ``models/cell.xml``.
@@ -81,9 +82,10 @@ class Cell:
             config=suction,
         )
         self._eq_data0 = self.model.eq_data.copy()
+        self._vel6 = np.empty(6)
         self.reset()
 
-    # -- state -------------------------------------------------------------------------------------------
+    # -- state -------------------------------------------------------------------------------------
     def reset(self) -> None:
         """Back to the ``home`` keyframe: arm at home, boxes on the table, vacuum off."""
         mujoco.mj_resetDataKeyframe(self.model, self.data, self.home_key_id)
@@ -132,11 +134,22 @@ class Cell:
         return self.data.qvel[self.arm_dof_adr].copy()
 
     def tcp_pose(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """The TCP (suction cup face) pose: position [m] and quaternion (w, x, y, z), world frame."""
+        """The TCP (suction cup face) pose: position [m] and quaternion (w, x, y, z), world."""
         pos = self.data.site_xpos[self.tcp_site_id].copy()
         quat = np.empty(4)
         mujoco.mju_mat2Quat(quat, self.data.site_xmat[self.tcp_site_id])
         return pos, quat
+
+    def tcp_speed_mps(self) -> float:
+        """The TCP's linear speed [m/s] (MuJoCo's site velocity, world-aligned)."""
+        mujoco.mj_objectVelocity(
+            self.model, self.data, mujoco.mjtObj.mjOBJ_SITE, self.tcp_site_id, self._vel6, 0
+        )
+        return float(np.linalg.norm(self._vel6[3:]))
+
+    def box_positions(self) -> dict[str, NDArray[np.float64]]:
+        """Every box's position [m], by name."""
+        return {n: self.data.xpos[b.body_id].copy() for n, b in self._boxes.items()}
 
     def box_poses(self) -> dict[str, tuple[NDArray[np.float64], NDArray[np.float64]]]:
         """Every box's pose: name → (position [m], quaternion wxyz)."""
@@ -149,9 +162,10 @@ class Cell:
         """The centre of the tray's floor [m]."""
         return self.data.site_xpos[self.tray_site_id].copy()
 
-    # -- suction -----------------------------------------------------------------------------------------
+    # -- suction -----------------------------------------------------------------------------------
     def suction_on(self) -> SuctionResult:
-        """Vacuum on: grip the box under the cup; a false result (with its reason) when there is none."""
+        """Vacuum on: grip the box under the cup; a false result (with its reason) if there is
+        none."""
         return self.suction.activate()
 
     def suction_off(self) -> str | None:

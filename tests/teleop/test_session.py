@@ -1,4 +1,4 @@
-"""Tests of teleop/session.py: the clock, the wiring, and an end-to-end replay with a trained spotter."""
+"""teleop.session: the clock, the wiring, and an end-to-end replay with a trained spotter."""
 
 from __future__ import annotations
 
@@ -18,7 +18,7 @@ from teleop.commands.command import Command
 from teleop.commands.command_map import CommandMap
 from teleop.control.config import JogConfig
 from teleop.control.controller import JogController
-from teleop.errors import CommandError
+from teleop.errors import CommandError, ControlError
 from teleop.session import Session, SessionConfig, SessionError
 from teleop.sim.cell import Cell
 
@@ -102,6 +102,15 @@ class FakeCell:
     def tcp_pose(self):
         return np.array([self.physics_steps * 1e-3, 0.0, 0.0]), np.array([1.0, 0, 0, 0])
 
+    def tcp_speed_mps(self):
+        return 0.0
+
+    def arm_q(self):
+        return np.zeros(6)
+
+    def box_positions(self):
+        return {}
+
     def box_poses(self):
         return {}
 
@@ -113,7 +122,8 @@ def test_ticks_that_start_before_a_sample_run_before_its_command():
     ctrl, cell = LogController(), FakeCell()
     spotter = FixedSpotter(["G2"] * 4)
     result = Session(ListSource(_samples(4)), spotter, CommandMap.paper(), ctrl, cell).run()
-    # samples at 0, 15, 30, 45 ms; ticks start at 0, 10, 20, ...; a tick starting at s runs after s's command
+    # samples at 0, 15, 30, 45 ms; ticks start at 0, 10, 20, ...; a tick starting at s runs after
+    # s's command
     order = [c[0] if c[0] == "step" else f"cmd@{c[2]}" for c in ctrl.calls]
     assert order == [
         "cmd@0.0",
@@ -235,7 +245,7 @@ def test_bad_session_config_is_rejected_with_the_field_name(kwargs, msg):
 
 
 def test_a_control_period_that_is_not_whole_physics_steps_is_rejected():
-    with pytest.raises(SessionError, match="not a whole number of physics steps"):
+    with pytest.raises(ControlError, match="not a whole number of physics steps"):
         Session(
             ListSource([]),
             FixedSpotter([]),
@@ -275,7 +285,7 @@ def test_a_held_vacuum_gesture_switches_the_suction_once_per_arrival_run(monkeyp
     assert result.attached is None
 
 
-# -- end to end with a trained spotter --------------------------------------------------------------
+# -- end to end with a trained spotter -------------------------------------------------------------
 
 
 @pytest.fixture(scope="module")
@@ -376,3 +386,28 @@ def test_ctrl_c_ends_the_session_with_the_results_so_far():
         FakeCell(),
     ).run()
     assert result.interrupted and result.samples == 5 and result.command_samples == {"X+": 5}
+
+
+def test_listeners_on_the_session_loop_see_every_tick_and_the_command_in_force():
+    session = Session(
+        ListSource(_samples(4)),
+        FixedSpotter(["G2"] * 4),
+        CommandMap.paper(),
+        LogController(),
+        FakeCell(),
+    )
+    seen = []
+    session.loop.add_listener(seen.append)
+    result = session.run()
+    assert len(seen) == result.ticks > 0
+    assert all(st.command is Command.X_PLUS for st in seen)
+    np.testing.assert_array_equal([st.s for st in seen], result.tick_t_s)
+
+
+def test_a_session_runs_once():
+    session = Session(
+        ListSource(_samples(2)), FixedSpotter([]), CommandMap.paper(), LogController(), FakeCell()
+    )
+    session.run()
+    with pytest.raises(SessionError, match="a session runs once"):
+        session.run()
