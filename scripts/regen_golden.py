@@ -5,7 +5,8 @@
     .venv/bin/python scripts/regen_golden.py --check    # only report differences, exit 1 if any
 
 Regenerate only after an intended change of the models or the controller, and say why in the commit.
-tests/teleop/test_golden.py re-runs each stored script and compares (tolerances: teleop.control.trajectory.Tolerance).
+tests/teleop/control/test_golden.py re-runs each stored script and compares (tolerances:
+teleop.control.trajectory.Tolerance).
 """
 
 from __future__ import annotations
@@ -26,7 +27,8 @@ CASES: dict[str, tuple[str, str, float, float]] = {
     "translations": ("X+ 0.6; Y- 0.6; Z- 0.6; X- 0.6; STOP 0.6", "hold", 0.10, 0.5),
     "rotations": ("RZ+ 0.6; RX- 0.5; RY- 0.5; STOP 0.8", "hold", 0.10, 0.5),
     "save_return": (
-        "Y+ 0.6; STOP 0.6; SAVE_POSE 0; X- 0.7; Z+ 0.5; RZ- 0.4; STOP 0.6; RETURN_TO_POSE 2.0; STOP 0.3",
+        "Y+ 0.6; STOP 0.6; SAVE_POSE 0; X- 0.7; Z+ 0.5; RZ- 0.4; STOP 0.6; "
+        "RETURN_TO_POSE 2.0; STOP 0.3",
         "hold",
         0.10,
         0.5,
@@ -34,7 +36,8 @@ CASES: dict[str, tuple[str, str, float, float]] = {
     "latched": ("Z+ 0.1; NONE 0.9; Y- 0.1; NONE 0.7; STOP 0.7", "latched", 0.10, 0.5),
     "fence": ("X- 3.6; STOP 0.5", "hold", 0.15, 0.5),
     "pick_and_place": (
-        "Z- 2.01; STOP 0.6; VACUUM_ON 0; Z+ 1.5; Y+ 3.0; X- 1.22; Z- 1.38; STOP 0.6; VACUUM_OFF 0; Z+ 0.5; STOP 0.8",
+        "Z- 2.01; STOP 0.6; VACUUM_ON 0; Z+ 1.5; Y+ 3.0; X- 1.22; Z- 1.38; STOP 0.6; "
+        "VACUUM_OFF 0; Z+ 0.5; STOP 0.8",
         "hold",
         0.10,
         0.5,

@@ -5,11 +5,11 @@ Syntax (``glove-teleop jog --commands``)::
     X+ 1.0; STOP 0.5; VACUUM_ON 0.2; Z- 0.8s
 
 Entries are separated by ``;`` or newlines; blank entries are skipped. An entry is a command label
-or name (any case, see :meth:`teleop.commands.command.Command.parse`), whitespace, and a duration in seconds
-— a plain decimal number, optionally followed by ``s``. A one-shot command (SAVE_POSE, VACUUM_ON,
-VACUUM_OFF) fires once and its duration is the time that then passes, so it may be 0; every other
-command needs a duration above 0. :func:`format_command_script` writes the text back, exactly
-(``parse(format(x)) == x``).
+or name (any case, see :meth:`teleop.commands.command.Command.parse`), whitespace, and a duration in
+seconds — a plain decimal number, optionally followed by ``s``. A one-shot command (SAVE_POSE,
+VACUUM_ON, VACUUM_OFF) fires once and its duration is the time that then passes, so it may be 0;
+every other command needs a duration above 0. :func:`format_command_script` writes the text back,
+exactly (``parse(format(x)) == x``).
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The jogging controller's settings: :class:`JogMode` and :class:`JogConfig` (speeds, limits, safety)."""
+"""The jogging controller's settings: :class:`JogMode` and :class:`JogConfig` (limits, safety)."""
 
 from __future__ import annotations
 
@@ -18,7 +18,8 @@ class JogMode(enum.Enum):
     """How a jog command keeps the arm moving."""
 
     HOLD = "hold"
-    """Hold-to-jog: motion only while the command keeps arriving; a smooth halt after ``hold_timeout_s``."""
+    """Hold-to-jog: motion only while the command keeps arriving; a smooth halt after
+    ``hold_timeout_s``."""
     LATCHED = "latched"
     """The paper's reading: motion continues until STOP or another command."""
 
@@ -27,7 +28,7 @@ def _vec3(v, name: str) -> tuple[float, float, float]:
     t = tuple(float(x) for x in v)
     if len(t) != 3 or not all(math.isfinite(x) for x in t):
         raise TeleopError(f"JogConfig.{name}: expected 3 finite numbers [m], got {v!r}")
-    return t  # type: ignore[return-value]
+    return (t[0], t[1], t[2])
 
 
 @dataclass(frozen=True)
@@ -38,28 +39,31 @@ class JogConfig:
         mode: hold-to-jog (default) or latched.
         linear_speed_mps: TCP jog speed, at most :data:`MAX_JOG_SPEED_MPS`.
         angular_speed_rps: tool rotation speed about the TCP.
-        linear_accel_mps2: TCP acceleration (and braking) limit. A command that lasts one glove sample
-            accelerates for at most three ticks (30 ms), keeps that speed until the hold timeout and
-            brakes: 0.2 m/s² moves the TCP by at most 0.7 mm, under the 1 mm the issue asks for.
-        angular_accel_rps2: rotation acceleration limit (one glove sample: about 2 mrad, which moves a
-            point 5 cm from the TCP by 0.1 mm).
-        hold_fresh_s: in hold mode a motion speeds up only while its command is fresh (arrived within
-            this before the tick starts: one glove period plus margin); a stale command keeps its speed.
+        linear_accel_mps2: TCP acceleration (and braking) limit. A command that lasts one glove
+            sample accelerates for at most three ticks (30 ms), keeps that speed until the hold
+            timeout and brakes: 0.2 m/s² moves the TCP by at most 0.7 mm, under the 1 mm the issue
+            asks for.
+        angular_accel_rps2: rotation acceleration limit (one glove sample: about 2 mrad, which moves
+            a point 5 cm from the TCP by 0.1 mm).
+        hold_fresh_s: in hold mode a motion speeds up only while its command is fresh (arrived
+            within this before the tick starts: one glove period plus margin); a stale command
+            keeps its speed.
         hold_timeout_s: in hold mode, halt smoothly when no command arrived for longer than this.
         fence_lower_m, fence_upper_m: the workspace fence box of the TCP, world frame.
-        singularity_decelerate_cond: Jacobian condition number above which motion towards a singularity
-            slows down (11.4 at home; 30 is J5 at about 11 deg).
+        singularity_decelerate_cond: Jacobian condition number above which motion towards a
+            singularity slows down (11.4 at home; 30 is J5 at about 11 deg).
         singularity_halt_cond: ... and halts (80 is J5 at about 4 deg).
         joint_margin_rad: motion halts this far before a joint limit.
         joint_speed_fraction: fraction of the IRB 140's maximum joint speeds the IK may use.
         joint_brake_accel_rps2: a joint moving towards its limit slows so that it could stop at this
             deceleration before the margin.
-        collision_slowdown_distance_m: arm-table/floor distance below which approaching motion slows down.
+        collision_slowdown_distance_m: arm-table/floor distance below which approaching motion
+            slows down.
         collision_stop_distance_m: ... and at which it stops.
         ik_damping: Levenberg-Marquardt damping of the IK.
         damping_task_cost: cost of the joint-velocity damping task.
-        tracking_tolerance_m, tracking_tolerance_rad: a tick whose IK solution misses the target by more
-            halts (the target is pulled back to the reached pose).
+        tracking_tolerance_m, tracking_tolerance_rad: a tick whose IK solution misses the target by
+            more halts (the target is pulled back to the reached pose).
         goal_tolerance_m, goal_tolerance_rad: a saved pose counts as reached within these.
     """
 
@@ -129,15 +133,18 @@ class JogConfig:
                 raise TeleopError(f"JogConfig.{name}: expected a finite number > 0, got {v!r}")
         if self.angular_speed_rps > 2.0:
             raise TeleopError(
-                f"JogConfig.angular_speed_rps: expected at most 2 rad/s, got {self.angular_speed_rps!r}"
+                "JogConfig.angular_speed_rps: expected at most 2 rad/s, "
+                f"got {self.angular_speed_rps!r}"
             )
         if self.hold_fresh_s > self.hold_timeout_s:
             raise TeleopError(
-                f"JogConfig: expected hold_fresh_s <= hold_timeout_s, got {self.hold_fresh_s!r} and {self.hold_timeout_s!r}"
+                "JogConfig: expected hold_fresh_s <= hold_timeout_s, "
+                f"got {self.hold_fresh_s!r} and {self.hold_timeout_s!r}"
             )
         if not 0.0 < self.joint_speed_fraction <= 1.0:
             raise TeleopError(
-                f"JogConfig.joint_speed_fraction: expected (0, 1], got {self.joint_speed_fraction!r}"
+                "JogConfig.joint_speed_fraction: expected (0, 1], "
+                f"got {self.joint_speed_fraction!r}"
             )
         if not 1.0 < self.singularity_decelerate_cond < self.singularity_halt_cond:
             raise TeleopError(
@@ -146,8 +153,9 @@ class JogConfig:
             )
         if not 0.0 <= self.collision_stop_distance_m < self.collision_slowdown_distance_m:
             raise TeleopError(
-                "JogConfig: expected 0 <= collision_stop_distance_m < collision_slowdown_distance_m, got "
-                f"{self.collision_stop_distance_m!r} and {self.collision_slowdown_distance_m!r}"
+                "JogConfig: expected 0 <= collision_stop_distance_m < "
+                f"collision_slowdown_distance_m, got {self.collision_stop_distance_m!r} "
+                f"and {self.collision_slowdown_distance_m!r}"
             )
         if self.ik_damping < 0 or self.damping_task_cost < 0:
             raise TeleopError("JogConfig: ik_damping and damping_task_cost must be >= 0")
@@ -155,9 +163,8 @@ class JogConfig:
         hi = _vec3(self.fence_upper_m, "fence_upper_m")
         if not all(a < b for a, b in zip(lo, hi, strict=True)):
             raise TeleopError(
-                f"JogConfig: expected fence_lower_m < fence_upper_m on every axis, got {lo} and {hi}"
+                "JogConfig: expected fence_lower_m < fence_upper_m on every axis, "
+                f"got {lo} and {hi}"
             )
         object.__setattr__(self, "fence_lower_m", lo)
         object.__setattr__(self, "fence_upper_m", hi)
-
-

@@ -1,8 +1,8 @@
 """MoveIt-Servo-style safety scaling of a jog step: fence, joint limits, singularities, the table.
 
-Each check looks at one hazard and answers with a speed scale in [0, 1] (1: no effect) and the status to
-report when it binds. :class:`~teleop.control.controller.JogController` takes the smallest scale of a
-tick and reports the most severe status (:func:`teleop.control.status.most_severe`).
+Each check looks at one hazard and answers with a speed scale in [0, 1] (1: no effect) and the
+status to report when it binds. :class:`~teleop.control.controller.JogController` takes the smallest
+scale of a tick and reports the most severe status (:func:`teleop.control.status.most_severe`).
 """
 
 from __future__ import annotations
@@ -44,10 +44,13 @@ class SafetyScaling:
         self._q_lo = arm.q_lower + config.joint_margin_rad
         self._q_hi = arm.q_upper - config.joint_margin_rad
 
-    # -- the workspace fence --------------------------------------------------------------------------
+    # -- the workspace fence -----------------------------------------------------------------------
     def fence_brake(self, v: NDArray, p: NDArray) -> tuple[NDArray, JogStatus | None]:
-        """Limit each component of the TCP velocity ``v`` [m/s] at ``p`` so the TCP can stop on the
-        fence (v <= sqrt(2 a d)); the limited velocity and FENCE when it binds."""
+        """Limit the TCP velocity ``v`` [m/s] at ``p`` so the TCP can stop on the fence.
+
+        Each component is at most sqrt(2 a d), ``d`` the distance to the fence; returns the limited
+        velocity and FENCE when it binds.
+        """
         a = self.config.linear_accel_mps2
         out = v.copy()
         hit = False
@@ -65,16 +68,22 @@ class SafetyScaling:
         return out, JogStatus.FENCE if hit else None
 
     def fence_clip(self, p_new: NDArray, p_now: NDArray) -> NDArray:
-        """Keep a target inside the fence; a target already outside (a fence that excludes the start)
-        may only move back in, never jump onto the fence."""
+        """Keep a target inside the fence.
+
+        A target already outside (a fence that excludes the start) may only move back in, never
+        jump onto the fence.
+        """
         lo = np.minimum(self.fence_lo, p_now)
         hi = np.maximum(self.fence_hi, p_now)
         return np.clip(p_new, lo, hi)
 
-    # -- joint speeds and limits ----------------------------------------------------------------------
+    # -- joint speeds and limits -------------------------------------------------------------------
     def twist_prescale(self, q: NDArray, v: NDArray, w: NDArray) -> Scaled:
-        """Near a singularity the joint speeds a twist needs grow without bound: the scale at which no
-        joint needs more than 90 % of its speed limit, so the QP's VelocityLimit never bends the path."""
+        """The twist's scale at which no joint needs more than 90 % of its speed limit.
+
+        Near a singularity the joint speeds a twist needs grow without bound; scaled like this, the
+        QP's VelocityLimit never bends the path.
+        """
         qd_free = np.linalg.lstsq(self.arm.jacobian(q), np.concatenate([v, w]), rcond=None)[0]
         need = np.abs(qd_free) / (0.9 * self.joint_speed_limit)
         if need.max() > 1.0:
@@ -82,8 +91,10 @@ class SafetyScaling:
         return 1.0, None
 
     def joint_brake(self, q: NDArray, qd: NDArray) -> Scaled:
-        """The scale at which every joint moving towards a limit can still stop before the margin
-        (qd <= sqrt(2 a d))."""
+        """The scale at which every joint moving towards a limit can stop before the margin.
+
+        A joint may move at most at sqrt(2 a d), ``d`` its distance to the margin.
+        """
         d = np.where(qd > 0, self._q_hi - q, q - self._q_lo)
         vmax = np.sqrt(2.0 * self.config.joint_brake_accel_rps2 * np.maximum(d, 0.0))
         speed = np.abs(qd)
@@ -92,11 +103,12 @@ class SafetyScaling:
             return 1.0, None
         return float(np.min(vmax[over] / speed[over])), JogStatus.JOINT_BOUND
 
-    def pushes_joint_bound(
-        self, q: NDArray, p_new: NDArray, r_new: NDArray, dt_s: float
-    ) -> bool:
-        """Whether a joint sits on its limit margin and the target would push it further (MoveIt
-        Servo's check; without it the QP holds that joint and the others drift the tool sideways)."""
+    def pushes_joint_bound(self, q: NDArray, p_new: NDArray, r_new: NDArray, dt_s: float) -> bool:
+        """Whether a joint sits on its limit margin and the target would push it further.
+
+        MoveIt Servo's check: without it the QP holds that joint and the others drift the tool
+        sideways.
+        """
         at_lo = q - self._q_lo < 1e-3
         at_hi = self._q_hi - q < 1e-3
         if not (np.any(at_lo) or np.any(at_hi)):
@@ -112,10 +124,13 @@ class SafetyScaling:
         m = self.config.joint_margin_rad + math.radians(0.5)
         return bool(np.any(q < self.arm.q_lower + m) or np.any(q > self.arm.q_upper - m))
 
-    # -- singularities --------------------------------------------------------------------------------
+    # -- singularities -----------------------------------------------------------------------------
     def singularity(self, cond_new: float, cond_now: float) -> Scaled:
-        """Slow down motion towards a singularity (the Jacobian condition number rising past the
-        decelerate threshold), linearly down to a halt at the halt threshold."""
+        """Slow down motion towards a singularity, linearly down to a halt.
+
+        Motion is towards a singularity when the Jacobian condition number rises past the
+        decelerate threshold; the scale reaches 0 at the halt threshold.
+        """
         cfg = self.config
         if not (cond_new > cfg.singularity_decelerate_cond and cond_new > cond_now):
             return 1.0, None
@@ -126,10 +141,12 @@ class SafetyScaling:
             return 0.0, JogStatus.HALT_SINGULARITY
         return s, JogStatus.DECELERATE_SINGULARITY
 
-    # -- the table and the floor ----------------------------------------------------------------------
+    # -- the table and the floor -------------------------------------------------------------------
     def collision(self, q_new: NDArray, q_now: NDArray) -> Scaled:
-        """Slow down motion towards the table or floor inside the slowdown distance, linearly down to
-        a stop at the stop distance."""
+        """Slow down motion towards the table or floor, linearly down to a stop.
+
+        The slowdown starts at the slowdown distance and stops the arm at the stop distance.
+        """
         cfg = self.config
         d_slow = cfg.collision_slowdown_distance_m
         d_new = self.arm.min_obstacle_distance(q_new, d_slow)

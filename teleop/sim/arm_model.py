@@ -1,9 +1,9 @@
 """The arm-only kinematic model used for IK, and where the MJCF files live.
 
-``models/arm_scene.xml`` holds the IRB 140-like arm, its suction tool and the static obstacles (floor,
-table, tray) but no boxes, so a mink ``Configuration`` built on it has exactly the six arm joints as
-variables. ``models/cell.xml`` (the simulation, :mod:`teleop.sim.cell`) includes the same arm and obstacle
-files, so forward kinematics agree between the two models to the last bit.
+``models/arm_scene.xml`` holds the IRB 140-like arm, its suction tool and the static obstacles
+(floor, table, tray) but no boxes, so a mink ``Configuration`` built on it has exactly the six arm
+joints as variables. ``models/cell.xml`` (the simulation, :mod:`teleop.sim.cell`) includes the same
+arm and obstacle files, so forward kinematics agree between the two models to the last bit.
 """
 
 from __future__ import annotations
@@ -64,7 +64,7 @@ OBSTACLE_GEOMS = (
     "tray_rim_yp",
     "tray_rim_yn",
 )
-"""Static geoms the arm must keep clear of (collision slowdown and mink's CollisionAvoidanceLimit)."""
+"""Static geoms the arm must keep clear of (collision slowdown, mink's CollisionAvoidanceLimit)."""
 
 
 def load_model(name: str | Path) -> mujoco.MjModel:
@@ -128,7 +128,8 @@ class ArmModel:
         num = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_NUMERIC, SPEED_NUMERIC)
         if num < 0 or self.model.numeric_size[num] != 6:
             raise ModelError(
-                f"{where}: expected a 6-value <numeric name={SPEED_NUMERIC!r}> (joint speeds, rad/s)"
+                f"{where}: expected a 6-value <numeric name={SPEED_NUMERIC!r}> "
+                "(joint speeds, rad/s)"
             )
         adr = self.model.numeric_adr[num]
         self.max_speed_rps: NDArray[np.float64] = self.model.numeric_data[adr : adr + 6].copy()
@@ -155,7 +156,7 @@ class ArmModel:
         ].reshape(3, 3).copy()
 
     def jacobian(self, q: ArrayLike) -> NDArray[np.float64]:
-        """The 6x6 TCP Jacobian at ``q``: rows linear [m/rad] then angular [1], world axes, at the TCP."""
+        """The 6x6 TCP Jacobian at ``q``: rows linear [m/rad] then angular [1], world axes."""
         self._forward(q)
         mujoco.mj_jacSite(self.model, self.data, self._jacp, self._jacr, self.tcp_site_id)
         return np.vstack([self._jacp, self._jacr])
@@ -166,7 +167,8 @@ class ArmModel:
         return float(s[0] / s[-1]) if s[-1] > 1e-12 * s[0] else float("inf")
 
     def min_obstacle_distance(self, q: ArrayLike, distmax_m: float) -> float:
-        """Smallest signed distance [m] between a moving arm geom and an obstacle, capped at ``distmax_m``."""
+        """Smallest signed distance [m] from a moving arm geom to an obstacle, capped at
+        ``distmax_m``."""
         self._forward(q)
         best = distmax_m
         for g1 in self.arm_geom_ids:

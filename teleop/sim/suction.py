@@ -1,8 +1,9 @@
 """The suction gripper: which box is under the cup, and the weld that holds it.
 
-Vacuum on welds a box to the tool only if the cup touches it, or is within ``max_gap_m`` of its face and
-roughly aligned with it (the cup axis within ``max_tilt_rad`` of the face normal, the cup centre over the
-face). Each box has its own weld equality ``suction_<box>`` in ``models/cell.xml``, inactive at start.
+Vacuum on welds a box to the tool only if the cup touches it, or is within ``max_gap_m`` of its face
+and roughly aligned with it (the cup axis within ``max_tilt_rad`` of the face normal, the cup centre
+over the face). Each box has its own weld equality ``suction_<box>`` in ``models/cell.xml``,
+inactive at start.
 Before a weld is switched on, the current pose of the box relative to the tool is written into
 ``model.eq_data`` (MuJoCo would otherwise pull the box to the relative pose of the compiled model,
 DESIGN §7), so the box does not move when it is gripped.
@@ -30,7 +31,8 @@ class SuctionConfig:
     """When the cup may grip a box.
 
     Attributes:
-        max_gap_m: largest distance between the cup and the box face that still grips (0 = contact only).
+        max_gap_m: largest distance between the cup and the box face that still grips (0: contact
+            only).
         max_tilt_rad: largest angle between the cup axis and the box face normal.
     """
 
@@ -50,7 +52,7 @@ class SuctionConfig:
 
 @dataclass(frozen=True)
 class SuctionResult:
-    """The outcome of vacuum on: ``ok``, the box gripped (or None) and why, for the status and the log."""
+    """The outcome of vacuum on: ``ok``, the box gripped (or None) and why, for status and log."""
 
     ok: bool
     box: str | None
@@ -71,7 +73,8 @@ class BoxHandle:
 
 
 def relative_pose(data: mujoco.MjData, body1: int, body2: int) -> tuple[np.ndarray, np.ndarray]:
-    """Pose of ``body2`` in ``body1``'s frame: position [m] and quaternion (wxyz) — a weld's ``relpose``."""
+    """Pose of ``body2`` in ``body1``'s frame: position [m] and quaternion (wxyz), a weld's
+    ``relpose``."""
     r1 = data.xmat[body1].reshape(3, 3)
     pos = r1.T @ (data.xpos[body2] - data.xpos[body1])
     q1_inv = np.empty(4)
@@ -119,7 +122,8 @@ class Suction:
                 raise TeleopError(f"suction: box {b.name!r}: equality {b.eq_id} is not a weld")
             if model.eq_obj1id[b.eq_id] != tool_body or model.eq_obj2id[b.eq_id] != b.body_id:
                 raise TeleopError(
-                    f"suction: weld of box {b.name!r} must join the tool (body1) and the box (body2)"
+                    f"suction: weld of box {b.name!r} must join the tool (body1) and the box "
+                    "(body2)"
                 )
 
     def attached(self) -> str | None:
@@ -136,7 +140,8 @@ class Suction:
         if gap > cfg.max_gap_m:
             return (
                 gap,
-                f"{b.name} is {gap * 1000:.1f} mm from the cup (grips within {cfg.max_gap_m * 1000:.1f} mm)",
+                f"{b.name} is {gap * 1000:.1f} mm from the cup "
+                f"(grips within {cfg.max_gap_m * 1000:.1f} mm)",
             )
         tool_axis = self.data.site_xmat[self.tcp_site].reshape(3, 3)[:, 2]
         r = self.data.geom_xmat[b.geom_id].reshape(3, 3)
@@ -147,7 +152,8 @@ class Suction:
         if tilt > cfg.max_tilt_rad:
             return (
                 gap,
-                f"{b.name}: cup axis {math.degrees(tilt):.1f} deg off the face normal (max {math.degrees(cfg.max_tilt_rad):.0f})",
+                f"{b.name}: cup axis {math.degrees(tilt):.1f} deg off the face normal "
+                f"(max {math.degrees(cfg.max_tilt_rad):.0f})",
             )
         local = r.T @ (self.data.site_xpos[self.tcp_site] - self.data.geom_xpos[b.geom_id])
         half = self.model.geom_size[b.geom_id]
@@ -196,7 +202,7 @@ class Suction:
         return SuctionResult(True, name, reason)
 
     def release(self) -> str | None:
-        """Vacuum off: release the held box (it falls), returning its name, or None when nothing was held."""
+        """Vacuum off: release the held box (it falls); its name, or None when nothing was held."""
         held = self.attached()
         for b in self.boxes.values():
             self.data.eq_active[b.eq_id] = 0

@@ -1,4 +1,4 @@
-"""teleop.frames: quaternion order, matrix ↔ quaternion and rotation vectors, checked against MuJoCo."""
+"""teleop.frames: quaternion order, matrix ↔ quaternion, rotation vectors, checked with MuJoCo."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""teleop.control.controller.JogController: jog accuracy, modes, saved poses, safety, determinism."""
+"""teleop.control.controller.JogController: jog accuracy, modes, saved poses, safety, repeats."""
 
 from __future__ import annotations
 
@@ -15,8 +15,8 @@ from teleop.commands.command import Command
 from teleop.commands.script import ScriptEntry, parse_command_script
 from teleop.control.config import MAX_JOG_SPEED_MPS, JogConfig, JogMode
 from teleop.control.controller import JogController
-from teleop.control.status import JogStatus
 from teleop.control.script_runner import run_script
+from teleop.control.status import JogStatus
 from teleop.errors import TeleopError
 from teleop.frames import matrix_to_rotvec
 from teleop.sim.arm_model import ArmModel
@@ -110,7 +110,8 @@ def test_stop_halts_smoothly_in_latched_mode():
 
 def test_return_to_pose_goes_back_in_a_straight_line_at_jog_speed():
     r = run(
-        "X- 0.8; STOP 0.6; SAVE_POSE 0; Y+ 0.8; Z+ 0.6; RZ+ 0.4; STOP 0.6; RETURN_TO_POSE 3.0; STOP 0.3"
+        "X- 0.8; STOP 0.6; SAVE_POSE 0; Y+ 0.8; Z+ 0.6; RZ+ 0.4; STOP 0.6; "
+        "RETURN_TO_POSE 3.0; STOP 0.3"
     )
     ends = np.cumsum([e.duration_s for e in r.entries])
     i_saved = int(round(ends[2] / 0.01))

@@ -1,8 +1,9 @@
-"""Golden jog trajectories (tests/golden/*.npz): each stored script, re-run, matches its stored path.
+"""Golden jog trajectories (tests/golden/*.npz): each stored script, re-run, matches its path.
 
-Regenerate after an intended change with ``.venv/bin/python scripts/regen_golden.py`` (see its docstring).
-Tolerances: teleop.control.trajectory.Tolerance (0.1 mm TCP position, 1e-4 rad orientation and joint angles,
-identical statuses and attachment); on one machine a re-run is bit-identical.
+Regenerate after an intended change with ``.venv/bin/python scripts/regen_golden.py`` (see its
+docstring). Tolerances: teleop.control.trajectory.Tolerance (0.1 mm TCP position, 1e-4 rad
+orientation and joint angles, identical statuses and attachment); on one machine a re-run is
+bit-identical.
 """
 
 from __future__ import annotations

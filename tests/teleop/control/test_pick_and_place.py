@@ -10,8 +10,8 @@ from teleop.control.script_runner import run_script
 from teleop.sim.cell import Cell
 
 # box_medium sits under the tool at home (its top 0.201 m below the cup); the tray is 0.30 m to the
-# left (+y) and 0.122 m nearer the robot (-x). At 0.10 m/s with 0.2 m/s² ramps, a jog held T >= 0.5 s
-# travels 0.10 * T.
+# left (+y) and 0.122 m nearer the robot (-x). At 0.10 m/s with 0.2 m/s² ramps, a jog held
+# T >= 0.5 s travels 0.10 * T.
 PICK_AND_PLACE = (
     "Z- 2.01; STOP 0.6; VACUUM_ON 0; Z+ 1.5; Y+ 3.0; X- 1.22; Z- 1.38; STOP 0.6; VACUUM_OFF 0; "
     "Z+ 0.5; STOP 0.8"

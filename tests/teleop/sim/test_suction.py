@@ -67,7 +67,8 @@ def test_a_tilted_box_is_not_gripped(cell):
 
 
 def test_the_cup_must_be_over_the_face(cell):
-    # the cup rim (3 cm radius) still touches the box, but its centre is off the 2.5 cm half-width face
+    # the cup rim (3 cm radius) still touches the box, but its centre is off the 2.5 cm half-width
+    # face
     _put_box_under_cup(cell, "box_small", gap_m=0.0, dx_m=0.04)
     result = cell.suction_on()
     assert not result and "not over the box face" in result.reason
