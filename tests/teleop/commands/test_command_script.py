@@ -142,13 +142,13 @@ def test_one_shot_may_take_zero_but_not_negative():
 
 def test_entry_validates_its_fields():
     with pytest.raises(CommandError, match=r"script entry: expected a Command, got 'X\+'"):
-        ScriptEntry("X+", 1.0)  # type: ignore[arg-type]
+        ScriptEntry("X+", 1.0)
     with pytest.raises(
         CommandError,
         match=r"script entry X\+: duration must be a finite number of seconds, got True",
     ):
-        ScriptEntry(Command.X_PLUS, True)  # type: ignore[arg-type]
+        ScriptEntry(Command.X_PLUS, True)
     with pytest.raises(CommandError, match="expected ScriptEntry items"):
-        format_command_script(["X+ 1"])  # type: ignore[list-item]
+        format_command_script(["X+ 1"])
     with pytest.raises(CommandError, match="expected text, got NoneType"):
-        parse_command_script(None)  # type: ignore[arg-type]
+        parse_command_script(None)

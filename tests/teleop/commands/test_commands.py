@@ -58,7 +58,7 @@ def test_parse_unknown_lists_valid_names():
 
 def test_parse_rejects_non_strings():
     with pytest.raises(CommandError, match="expected a command name"):
-        Command.parse(3)  # type: ignore[arg-type]
+        Command.parse(3)
 
 
 def test_kinds_partition_the_commands():

@@ -174,7 +174,7 @@ def test_listeners_see_a_frozen_state_after_every_tick():
     np.testing.assert_allclose(last.tcp_pos_m, [0.01, 0, 0])
     assert last.tcp_quat_wxyz.tolist() == [1.0, 0.0, 0.0, 0.0]
     with pytest.raises(dataclasses.FrozenInstanceError):
-        last.s = 0.0  # type: ignore[misc]
+        last.s = 0.0
     with pytest.raises(ValueError, match="read-only"):
         last.tcp_pos_m[0] = 1.0
     loop.remove_listener(seen.append)
