@@ -64,7 +64,7 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(
             f"--commands: the script lasts {total:g} s, more than the {MAX_SCRIPT_S:g} s accepted"
         )
-    from teleop.control.jogging import JogConfig
+    from teleop.control.config import JogConfig
     from teleop.control.script_runner import run_script
     from teleop.recording import Recorder
 

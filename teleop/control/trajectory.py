@@ -92,7 +92,8 @@ class Trajectory:
     def from_run(
         cls, run, *, linear_speed_mps: float, angular_speed_rps: float, decimate: int = 5
     ) -> Trajectory:
-        """Keep every ``decimate``-th tick of a :class:`~teleop.control.script_runner.JogRun` (and the last)."""
+        """Keep every ``decimate``-th tick of a :class:`~teleop.control.script_runner.JogRun`, and
+        the last."""
         if not isinstance(decimate, int) or decimate < 1:
             raise TeleopError(
                 f"Trajectory.from_run: decimate must be an integer >= 1, got {decimate!r}"
@@ -115,11 +116,11 @@ class Trajectory:
 
     def rerun(self) -> Trajectory:
         """Run the stored script again with the stored settings on a fresh cell."""
-        from teleop.control.jogging import JogConfig
+        from teleop.control.config import JogConfig, JogMode
         from teleop.control.script_runner import run_script
 
         cfg = JogConfig(
-            mode=self.mode,
+            mode=JogMode(self.mode),
             linear_speed_mps=self.linear_speed_mps,
             angular_speed_rps=self.angular_speed_rps,
         )
@@ -143,20 +144,23 @@ class Trajectory:
         if dp.max() > tol.pos_m:
             i = int(dp.argmax())
             out.append(
-                f"TCP position differs by {dp[i] * 1e3:.4f} mm at t = {self.t_s[i]:.2f} s (tolerance {tol.pos_m * 1e3} mm)"
+                f"TCP position differs by {dp[i] * 1e3:.4f} mm at t = {self.t_s[i]:.2f} s "
+                f"(tolerance {tol.pos_m * 1e3} mm)"
             )
         dots = np.clip(np.abs(np.sum(self.tcp_quat_wxyz * other.tcp_quat_wxyz, axis=1)), 0.0, 1.0)
         ang = 2.0 * np.arccos(dots)
         if ang.max() > tol.angle_rad:
             i = int(ang.argmax())
             out.append(
-                f"TCP orientation differs by {ang[i]:.2e} rad at t = {self.t_s[i]:.2f} s (tolerance {tol.angle_rad})"
+                f"TCP orientation differs by {ang[i]:.2e} rad at t = {self.t_s[i]:.2f} s "
+                f"(tolerance {tol.angle_rad})"
             )
         dq = np.abs(self.q_rad - other.q_rad).max(axis=1)
         if dq.max() > tol.q_rad:
             i = int(dq.argmax())
             out.append(
-                f"joint angles differ by {dq[i]:.2e} rad at t = {self.t_s[i]:.2f} s (tolerance {tol.q_rad})"
+                f"joint angles differ by {dq[i]:.2e} rad at t = {self.t_s[i]:.2f} s "
+                f"(tolerance {tol.q_rad})"
             )
         for name in ("status", "attached"):
             a, b = getattr(self, name), getattr(other, name)
@@ -164,7 +168,8 @@ class Trajectory:
             if bad:
                 i = bad[0]
                 out.append(
-                    f"{name} differs at t = {self.t_s[i]:.2f} s: {a[i]!r} vs {b[i]!r} ({len(bad)} rows)"
+                    f"{name} differs at t = {self.t_s[i]:.2f} s: {a[i]!r} vs {b[i]!r} "
+                    f"({len(bad)} rows)"
                 )
         return out
 

@@ -8,7 +8,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from teleop.commands.command import COMMAND_MAP_FORMAT, Command, CommandMap
+from teleop.commands.command import Command
+from teleop.commands.command_map import COMMAND_MAP_FORMAT, CommandMap
 from teleop.errors import CommandError, TeleopError
 
 TRANSLATIONS = ["X+", "X-", "Y+", "Y-", "Z+", "Z-"]
@@ -57,7 +58,7 @@ def test_parse_unknown_lists_valid_names():
 
 def test_parse_rejects_non_strings():
     with pytest.raises(CommandError, match="expected a command name"):
-        Command.parse(3)  # type: ignore[arg-type]
+        Command.parse(3)
 
 
 def test_kinds_partition_the_commands():

@@ -1,0 +1,382 @@
+"""Cartesian jogging of the arm with mink differential IK and MoveIt-Servo-style safety.
+
+Every control tick (100 Hz) :meth:`JogController.step`:
+
+1. turns the active motion into a desired TCP twist (a jog axis at jog speed; a straight line to a
+   saved pose for RETURN_TO_POSE and LOOP; zero after STOP or, in hold-to-jog, a command timeout);
+2. ramps the twist towards it under the acceleration limits, and brakes it in front of the workspace
+   fence so the TCP stops on the fence;
+3. integrates the target pose (translations along world axes; rotations about world axes through the
+   TCP) and solves mink IK on the arm-only model (FrameTask on the TCP, a small DampingTask;
+   ConfigurationLimit with a margin, VelocityLimit from the joint speeds, CollisionAvoidanceLimit of
+   the arm against the table and floor; solver daqp);
+4. scales the step down when it moves towards a singularity (Jacobian condition number between
+   ``singularity_decelerate_cond`` and ``singularity_halt_cond``, a halt above) or towards the table
+   (distance between ``collision_stop_distance_m`` and ``collision_slowdown_distance_m``);
+5. halts — keeps the joints where they are and pulls the target back to the reached pose — whenever
+   the IK cannot reach the target (a joint at its limit margin, the collision constraint, a
+   singularity), so an infeasible target never turns into a jump.
+
+The joint targets are the controller's own integrated joint angles (open-loop in joint space, as a
+robot controller's interpolator), sent to the position servos of :class:`~teleop.sim.cell.Cell`.
+"""
+
+from __future__ import annotations
+
+import enum
+import logging
+import math
+
+import mink
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from teleop.commands.command import Command
+from teleop.control.config import JogConfig, JogMode
+from teleop.control.safety import SafetyScaling
+from teleop.control.status import JogStatus, most_severe
+from teleop.errors import TeleopError
+from teleop.frames import matrix_to_quat, matrix_to_rotvec, rotvec_to_matrix
+from teleop.protocols import RobotCell
+from teleop.sim.arm_model import TCP_SITE, ArmModel
+from teleop.sim.suction import SuctionResult
+
+__all__ = ["JogController", "Motion"]
+
+log = logging.getLogger(__name__)
+
+
+class Motion(enum.Enum):
+    """The controller's current motion."""
+
+    IDLE = "idle"
+    JOG = "jog"
+    RETURN = "return"
+    LOOP = "loop"
+
+
+def _ramp(current: NDArray, desired: NDArray, max_change: float) -> NDArray:
+    """``current`` moved towards ``desired`` by at most ``max_change`` (Euclidean norm)."""
+    d = desired - current
+    n = float(np.linalg.norm(d))
+    if n <= max_change:
+        return desired.copy()
+    return current + d * (max_change / n)
+
+
+def _cap_norm(x: NDArray, limit: float) -> NDArray:
+    n = float(np.linalg.norm(x))
+    return x if n <= limit else x * (limit / n)
+
+
+class JogController:
+    """Commands in, joint position targets out, one control tick at a time.
+
+    Args:
+        cell: the simulated cell; its arm's measured joint angles are the start, and VACUUM_ON/OFF
+            go to its suction. (Any object with ``arm_q()``, ``suction_on()`` and ``suction_off()``
+            will do.)
+        config: speeds, limits and thresholds.
+        arm: the arm-only IK model (default: ``models/arm_scene.xml``).
+        t0_s: the controller's clock at the start; :meth:`command` times are on the same clock,
+            which :meth:`step` advances by its ``dt_s``.
+    """
+
+    def __init__(
+        self,
+        cell: RobotCell,
+        config: JogConfig | None = None,
+        *,
+        arm: ArmModel | None = None,
+        t0_s: float = 0.0,
+    ) -> None:
+        self.cell = cell
+        self.config = config or JogConfig()
+        self.arm = arm or ArmModel()
+        cfg = self.config
+        model = self.arm.model
+        self.configuration = mink.Configuration(model)
+        self.frame_task = mink.FrameTask(
+            TCP_SITE, "site", position_cost=1.0, orientation_cost=1.0, lm_damping=0.0
+        )
+        self.damping_task = mink.DampingTask(model, cost=cfg.damping_task_cost)
+        self.tasks = [self.frame_task, self.damping_task]
+        self.safety = SafetyScaling(cfg, self.arm)
+        speeds = {
+            n: float(s) * cfg.joint_speed_fraction
+            for n, s in zip(self.arm.joint_names, self.arm.max_speed_rps, strict=True)
+        }
+        self.collision_limit = mink.CollisionAvoidanceLimit(
+            model,
+            geom_pairs=[(list(self.arm.arm_geom_ids), list(self.arm.obstacle_geom_ids))],
+            # a backstop inside the slowdown zone: the slowdown stops the arm first, so the QP
+            # constraint never bends the path
+            minimum_distance_from_collisions=cfg.collision_stop_distance_m / 2.0,
+            collision_detection_distance=cfg.collision_stop_distance_m,
+        )
+        self.limits = [
+            mink.ConfigurationLimit(
+                model, gain=0.95, min_distance_from_limits=cfg.joint_margin_rad
+            ),
+            mink.VelocityLimit(model, speeds),
+            self.collision_limit,
+        ]
+        self.reset(np.asarray(cell.arm_q(), dtype=np.float64), t0_s=t0_s)
+
+    # -- state -------------------------------------------------------------------------------------
+    def reset(self, q: ArrayLike, *, t0_s: float = 0.0) -> None:
+        """Start over at joint angles ``q``: no motion, no saved poses."""
+        q = np.asarray(q, dtype=np.float64).copy()
+        if q.shape != (6,) or not np.all(np.isfinite(q)):
+            raise TeleopError(f"JogController.reset: expected 6 finite joint angles, got {q!r}")
+        self.q = q
+        self.t = float(t0_s)
+        self.motion = Motion.IDLE
+        self.jog_command: Command | None = None
+        self.saved_poses: list[tuple[NDArray, NDArray]] = []
+        self.loop_index = 0
+        self.v = np.zeros(3)
+        self.w = np.zeros(3)
+        self.p_target, self.r_target = self.arm.fk(self.q)
+        self._last_arrival_s = -math.inf
+        self._last_seen_s = -math.inf
+        self._last_command: Command | None = None
+        self._pending: set[JogStatus] = set()
+        self._timed_out = False
+        self.status = JogStatus.OK
+        self.flags: frozenset[JogStatus] = frozenset()
+        self.last_suction: SuctionResult | None = None
+        self.cond = self.arm.condition_number(self.q)
+
+    @property
+    def moving(self) -> bool:
+        """Whether the target twist is non-zero."""
+        return bool(np.any(self.v) or np.any(self.w))
+
+    def target_pose(self) -> tuple[NDArray, NDArray]:
+        """The integrated TCP target: position [m] and quaternion (wxyz)."""
+        return self.p_target.copy(), matrix_to_quat(self.r_target)
+
+    def commanded_tcp_pose(self) -> tuple[NDArray, NDArray]:
+        """The TCP pose of the commanded joint angles: position [m] and quaternion (wxyz)."""
+        p, r = self.arm.fk(self.q)
+        return p, matrix_to_quat(r)
+
+    # -- commands ----------------------------------------------------------------------------------
+    def command(self, cmd: Command, t_s: float) -> None:
+        """A command arrives at time ``t_s`` (the controller's clock).
+
+        Repeats of a one-shot command (SAVE_POSE, VACUUM_ON, VACUUM_OFF) while it keeps arriving
+        fire only once: a gesture held for a second arrives ~66 times.
+        """
+        if not isinstance(cmd, Command):
+            raise TeleopError(f"JogController.command: expected a Command, got {cmd!r}")
+        if cmd is Command.NONE:
+            # nothing spotted: not an arrival (hold-to-jog times out), latched motion continues
+            return
+        t_s = float(t_s)
+        repeat = cmd is self._last_command and t_s - self._last_seen_s <= self.config.hold_timeout_s
+        self._last_command = cmd
+        self._last_seen_s = t_s
+        if not cmd.is_one_shot:
+            # only motion commands keep a hold-to-jog motion alive
+            self._last_arrival_s = t_s
+            self._timed_out = False
+        if cmd is Command.STOP:
+            self.motion = Motion.IDLE
+            self.jog_command = None
+        elif cmd.is_jog:
+            self.motion = Motion.JOG
+            self.jog_command = cmd
+        elif cmd is Command.RETURN_TO_POSE or cmd is Command.LOOP:
+            if not self.saved_poses:
+                if not repeat:
+                    log.warning("%s: no saved pose yet (use SAVE_POSE first)", cmd.label)
+                self.motion = Motion.IDLE
+                return
+            want = Motion.RETURN if cmd is Command.RETURN_TO_POSE else Motion.LOOP
+            if self.motion is not want:
+                self.motion = want
+                self.loop_index = len(self.saved_poses) - 1 if want is Motion.RETURN else 0
+            self.jog_command = None
+        elif repeat:
+            return
+        elif cmd is Command.SAVE_POSE:
+            self.saved_poses.append((self.p_target.copy(), self.r_target.copy()))
+            log.info(
+                "saved pose %d at %s", len(self.saved_poses), np.round(self.p_target, 4).tolist()
+            )
+        elif cmd is Command.VACUUM_ON:
+            self.last_suction = self.cell.suction_on()
+            if not self.last_suction:
+                self._pending.add(JogStatus.NOTHING_TO_GRIP)
+        elif cmd is Command.VACUUM_OFF:
+            self.cell.suction_off()
+            self.last_suction = None
+
+    # -- the control tick --------------------------------------------------------------------------
+    def _desired_twist(self, flags: set[JogStatus]) -> tuple[NDArray, NDArray]:
+        cfg = self.config
+        zero = np.zeros(3)
+        if self.motion is Motion.IDLE:
+            return zero, zero
+        if cfg.mode is JogMode.HOLD and self.t - self._last_arrival_s > cfg.hold_timeout_s:
+            if not self._timed_out:
+                log.info(
+                    "hold-to-jog: no command for %.3f s, halting", self.t - self._last_arrival_s
+                )
+            self._timed_out = True
+            self.motion = Motion.IDLE
+            self.jog_command = None
+            return zero, zero
+        if self.motion is Motion.JOG:
+            c = self.jog_command
+            if c is None or c.axis is None or c.sign is None:  # JOG always has a jog command
+                return zero, zero
+            axis = np.zeros(3)
+            axis[c.axis] = c.sign
+            if c.is_translation:
+                return axis * cfg.linear_speed_mps, zero
+            return zero, axis * cfg.angular_speed_rps
+        # RETURN / LOOP: a straight line (position) and a fixed-axis rotation to the goal, at jog
+        # speed
+        p_goal, r_goal = self.saved_poses[self.loop_index]
+        e_p = p_goal - self.p_target
+        e_r = matrix_to_rotvec(r_goal @ self.r_target.T)
+        dp, dr = float(np.linalg.norm(e_p)), float(np.linalg.norm(e_r))
+        if dp < cfg.goal_tolerance_m and dr < cfg.goal_tolerance_rad:
+            self.p_target, self.r_target = p_goal.copy(), r_goal.copy()
+            if self.motion is Motion.RETURN:
+                self.motion = Motion.IDLE
+            else:
+                self.loop_index = (self.loop_index + 1) % len(self.saved_poses)
+            return zero, zero
+        # the largest k such that k * e stays within speed and within braking distance, on both
+        # parts
+        k = math.inf
+        if dp > 0:
+            k = min(k, cfg.linear_speed_mps / dp, math.sqrt(2.0 * cfg.linear_accel_mps2 / dp))
+        if dr > 0:
+            k = min(k, cfg.angular_speed_rps / dr, math.sqrt(2.0 * cfg.angular_accel_rps2 / dr))
+        return e_p * k, e_r * k
+
+    def _solve(self, p: NDArray, r: NDArray, dt_s: float) -> NDArray | None:
+        """Joint velocity [rad/s] towards the TCP pose (p, r), or None when the QP fails."""
+        self.configuration.update(self.q)
+        self.frame_task.set_target(
+            mink.SE3.from_rotation_and_translation(mink.SO3.from_matrix(r), p)
+        )
+        try:
+            return mink.solve_ik(
+                self.configuration,
+                self.tasks,
+                dt_s,
+                solver="daqp",
+                damping=self.config.ik_damping,
+                limits=self.limits,
+            )
+        except mink.NoSolutionFound:
+            return None
+
+    def _halt(self, flags: set[JogStatus], why: JogStatus) -> None:
+        """Stay where we are: the target becomes the reached pose (no wind-up, no jump later)."""
+        flags.add(why)
+        self.p_target, self.r_target = self.arm.fk(self.q)
+        self.v = np.zeros(3)
+        self.w = np.zeros(3)
+
+    def step(self, dt_s: float) -> NDArray[np.float64]:
+        """One control tick of ``dt_s`` seconds; the joint position targets [rad] for the servos."""
+        if not (isinstance(dt_s, (int, float)) and math.isfinite(dt_s) and 0.0 < dt_s <= 0.1):
+            raise TeleopError(f"JogController.step: expected 0 < dt_s <= 0.1 s, got {dt_s!r}")
+        cfg = self.config
+        self.t += dt_s
+        flags: set[JogStatus] = set(self._pending)
+        self._pending.clear()
+
+        v_des, w_des = self._desired_twist(flags)
+        if cfg.mode is JogMode.HOLD and self.t - dt_s - self._last_arrival_s > cfg.hold_fresh_s:
+            # a stale command (between one glove period and the timeout) may not speed the motion up
+            v_des = _cap_norm(v_des, float(np.linalg.norm(self.v)))
+            w_des = _cap_norm(w_des, float(np.linalg.norm(self.w)))
+        self.v = _ramp(self.v, v_des, cfg.linear_accel_mps2 * dt_s)
+        self.w = _ramp(self.w, w_des, cfg.angular_accel_rps2 * dt_s)
+        self.v, hit = self.safety.fence_brake(self.v, self.p_target)
+        if hit is not None:
+            flags.add(hit)
+        if self._timed_out and self.moving:
+            flags.add(JogStatus.TIMEOUT)
+        if not self.moving:
+            self._finish(flags)
+            return self.q.copy()
+
+        safety = self.safety
+        pre, why = safety.twist_prescale(self.q, self.v, self.w)
+        if why is not None:
+            flags.add(why)
+        p_new = safety.fence_clip(self.p_target + self.v * (pre * dt_s), self.p_target)
+        r_new = rotvec_to_matrix(self.w * (pre * dt_s)) @ self.r_target
+        qd = self._solve(p_new, r_new, dt_s)
+        if qd is None:
+            log.warning("IK: no solution at t = %.3f s; halting", self.t)
+            near = safety.near_joint_limit(self.q)
+            self._halt(flags, JogStatus.JOINT_BOUND if near else JogStatus.COLLISION)
+            self._finish(flags)
+            return self.q.copy()
+        q_new = self.q + qd * dt_s
+
+        # safety scaling (MoveIt Servo): towards a joint limit, a singularity, the table
+        step_q = qd * dt_s
+        cond_new = self.arm.condition_number(q_new)
+        scale = 1.0
+        for s, why in (
+            safety.joint_brake(self.q, qd),
+            safety.singularity(cond_new, self.cond),
+            safety.collision(q_new, self.q),
+        ):
+            if why is not None:
+                flags.add(why)
+                scale = min(scale, s)
+        if scale > 0.0 and safety.pushes_joint_bound(self.q, p_new, r_new, dt_s):
+            flags.add(JogStatus.JOINT_BOUND)
+            scale = 0.0
+        if scale <= 0.0:
+            # stand still this tick; the target does not move either, so nothing winds up
+            self._finish(flags)
+            return self.q.copy()
+        if scale < 1.0:
+            p_new = safety.fence_clip(self.p_target + self.v * (pre * scale * dt_s), self.p_target)
+            r_new = rotvec_to_matrix(self.w * (pre * scale * dt_s)) @ self.r_target
+            q_new = self.q + step_q * scale
+
+        # the IK must have reached the target; otherwise a limit binds: halt rather than drift
+        # or jump
+        p_got, r_got = self.arm.fk(q_new)
+        err_p = float(np.linalg.norm(p_got - p_new))
+        err_r = float(np.linalg.norm(matrix_to_rotvec(r_new @ r_got.T)))
+        if err_p > cfg.tracking_tolerance_m or err_r > cfg.tracking_tolerance_rad:
+            if safety.near_joint_limit(q_new):
+                why = JogStatus.JOINT_BOUND
+            elif safety.near_obstacle(q_new):
+                why = JogStatus.COLLISION
+            else:
+                why = JogStatus.HALT_SINGULARITY
+            log.info(
+                "IK misses the target by %.2f mm / %.2f deg: %s",
+                err_p * 1e3,
+                math.degrees(err_r),
+                why.name,
+            )
+            self._halt(flags, why)
+            self._finish(flags)
+            return self.q.copy()
+
+        self.q = q_new
+        self.p_target, self.r_target = p_new, r_new
+        self.cond = cond_new if scale == 1.0 else self.arm.condition_number(self.q)
+        self._finish(flags)
+        return self.q.copy()
+
+    def _finish(self, flags: set[JogStatus]) -> None:
+        self.flags = frozenset(flags)
+        self.status = most_severe(self.flags)
