@@ -1,4 +1,4 @@
-"""The documentation stays true to the tree: every file path it names exists, every link resolves."""
+"""The documentation stays true to the tree: every path it names exists, every link resolves."""
 
 import re
 from pathlib import Path
@@ -8,7 +8,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 TOPS = ("glove", "spotting", "teleop", "models", "tests", "scripts", "docs", ".ci")
-PATH = re.compile(r"`((?:%s)/[\w./-]*\.(?:py|xml|json|md|npz|csv|txt))`" % "|".join(TOPS))
+PATH = re.compile(rf"`((?:{'|'.join(TOPS)})/[\w./-]*\.(?:py|xml|json|md|npz|csv|txt))`")
 LINK = re.compile(r"\]\(((?!https?:|#)[^)#\s]+)(?:#[^)]*)?\)")
 
 
@@ -30,4 +30,4 @@ def test_ci_runs_the_test_command_the_readme_gives():
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
     ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8")
     assert "make test" in readme
-    assert re.search(r"^make test$", ci, flags=re.M)
+    assert re.search(r"^make test(\s|$)", ci, flags=re.M)

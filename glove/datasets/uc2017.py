@@ -253,7 +253,9 @@ def to_recording(data: UC2017Data) -> Recording:
             "gesture_classes": [str(c) for c in GESTURE_CLASSES],
             META_NONGESTURE_CLASSES: [str(c) for c in NON_GESTURE_CLASSES],
             "calibrations": {str(u): c.to_dict() for u, c in data.calibrations.items()},
-            "calibration_method": f"per user: raw p{LOW_PERCENTILE:g}-p{HIGH_PERCENTILE:g} -> layout range",
+            "calibration_method": (
+                f"per user: raw p{LOW_PERCENTILE:g}-p{HIGH_PERCENTILE:g} -> layout range"
+            ),
             "zeros_clipped": data.zeros_clipped,
         },
     )

@@ -19,7 +19,7 @@ OLD_MODEL = Path(__file__).parent / "data" / "model_v1.npz"
 
 
 def _spotter() -> Spotter:
-    """The spotter tests/spotting/data/model_v1.npz holds (written by the code before model_file)."""
+    """The spotter that tests/spotting/data/model_v1.npz holds (written before model_file)."""
     rng = np.random.default_rng(8)
     return Spotter(
         MLP(3, rng, n_in=44, n_hidden=4),
