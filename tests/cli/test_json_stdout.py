@@ -18,16 +18,8 @@ from teleop.cli.main import build_parser, main
 
 
 @pytest.fixture(scope="module")
-def files(tmp_path_factory):
-    """A small training recording, a spotter trained on it and a short test recording."""
-    d = tmp_path_factory.mktemp("json")
-    train, test, model = d / "train.npz", d / "test.npz", d / "model.npz"
-    for out, script, seed in ((train, "training", "1"), (test, "paper-test", "2")):
-        argv = ["simulate", "--out", str(out), "--script", script, "--reps", "1", "--seed", seed]
-        assert main([*argv, "--quiet"]) == 0
-    argv = ["train", "--data", str(train), "--out", str(model), "--epochs", "20", "--quiet"]
-    assert main(argv) == 0
-    return {"train": train, "test": test, "model": model, "dir": d}
+def files(small_spotter_files):
+    return small_spotter_files
 
 
 def _argv(name, files, tmp_path):

@@ -1,0 +1,25 @@
+"""Fixtures shared by several test folders. Data builders live in ``tests/support/``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from teleop.cli.main import main
+
+
+@pytest.fixture(scope="session")
+def small_spotter_files(tmp_path_factory) -> dict[str, Path]:
+    """A one-repetition simulated training recording (user 1, seed 1), a spotter trained on it for
+    20 epochs, and a one-repetition paper test sequence (seed 2): the cheapest real inputs of the
+    subcommands that need a model and data. Built once per test session through the CLI itself."""
+    d = tmp_path_factory.mktemp("small_spotter")
+    train, test, model = d / "train.npz", d / "test.npz", d / "model.npz"
+    for out, script, seed in ((train, "training", "1"), (test, "paper-test", "2")):
+        argv = ["simulate", "--out", str(out), "--script", script, "--reps", "1", "--seed", seed]
+        assert main([*argv, "--quiet"]) == 0
+    assert (
+        main(["train", "--data", str(train), "--out", str(model), "--epochs", "20", "--quiet"]) == 0
+    )
+    return {"train": train, "test": test, "model": model, "dir": d}
