@@ -2,7 +2,6 @@
 G5→G6 passing G7, speed, heavy-tailed repetitions."""
 
 import json
-import time
 
 import numpy as np
 import pytest
@@ -176,12 +175,12 @@ def test_some_users_pass_close_to_g7_on_the_way_from_g5_to_g6():
     assert closest.min() < 35.0
 
 
-def test_paper_test_sequence_of_100_repetitions_simulates_in_under_5_s(user):
-    t0 = time.perf_counter()
+def test_paper_test_sequence_of_100_repetitions_is_a_thousand_holds_over_25_minutes(user):
+    # its speed is a bench figure (`glove-teleop bench`: simulate), not a unit-test assertion
     rec = simulate_session(paper_test_sequence(100), user, seed=0)
-    elapsed = time.perf_counter() - t0
     assert len(rec) > 100_000 and rec.duration_s > 1500
-    assert elapsed < 5.0, f"{elapsed:.2f} s"
+    holds = np.flatnonzero(np.diff((rec.phase == Phase.HOLD).astype(np.int8)) == 1)
+    assert len(holds) + int(rec.phase[0] == Phase.HOLD) == 1000
 
 
 def test_calibrated_users_differ_less_than_uncalibrated_ones():
