@@ -19,7 +19,7 @@ from __future__ import annotations
 import logging
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -30,11 +30,36 @@ from glove.source import GloveSource
 from teleop.commands.command import Command, CommandMap
 from teleop.errors import TeleopError
 
-__all__ = ["Session", "SessionConfig", "SessionError", "SessionResult"]
+__all__ = ["Session", "SessionConfig", "SessionError", "SessionResult", "TickListener", "TickState"]
 
 log = logging.getLogger(__name__)
 
 _EPS_S = 1e-9
+
+
+@dataclass(frozen=True, eq=False)
+class TickState:
+    """What the cell looks like after one control tick (handed to every listener of the session).
+
+    Attributes:
+        t_s: session time at the end of the tick [s].
+        tcp_pos_m: (3,) TCP position, world frame [m].
+        tcp_quat_wxyz: (4,) TCP orientation, quaternion wxyz.
+        status: the controller's :class:`~teleop.control.jogging.JogStatus` of the tick.
+        attached: the box held by the vacuum, or None.
+        command: the command in force: the one the last glove sample sent (``NONE`` before any).
+    """
+
+    t_s: float
+    tcp_pos_m: NDArray[np.float64]
+    tcp_quat_wxyz: NDArray[np.float64]
+    status: object
+    attached: str | None
+    command: Command
+
+
+TickListener = Callable[[TickState], None]
+"""Called after every control tick with its :class:`TickState` (e.g. a simulated operator)."""
 
 
 class SessionError(TeleopError):
@@ -141,6 +166,7 @@ class Session:
         cell: the :class:`teleop.sim.cell.Cell`.
         recorder: a :class:`teleop.recording.recorder.Recorder`, or None.
         config: the clock settings.
+        listeners: called after every control tick with its :class:`TickState`, in order.
 
     Raises:
         CommandError: the command map lacks some of the spotter's gesture classes (named).
@@ -156,8 +182,10 @@ class Session:
         cell,
         recorder=None,
         config: SessionConfig | None = None,
+        listeners: Sequence[TickListener] = (),
     ) -> None:
         self.source = source
+        self.listeners = tuple(listeners)
         self.spotter = spotter
         self.command_map = command_map
         self.controller = controller
@@ -213,6 +241,8 @@ class Session:
         spots: list[tuple[float, str | None]] = []
         ctrl_t0 = ctrl.t
         state = {"k": 0}
+        in_force = [Command.NONE]  # the command of the last sample, for the listeners
+        listeners = self.listeners
 
         def tick_until(s_end: float) -> None:
             # run every tick that starts before s_end
@@ -232,6 +262,10 @@ class Session:
                     rec.log_bodies(t, cell.model, cell.data)
                     rec.log_tcp(t, p, qw)
                     rec.log_status(t, ctrl.status)
+                if listeners:
+                    tick = TickState(t, p, qw, ctrl.status, cell.attached(), in_force[0])
+                    for listener in listeners:
+                        listener(tick)
 
         t_first: float | None = None
         s_prev = -math.inf
@@ -271,6 +305,7 @@ class Session:
                     if cmd is not last_cmd:
                         rec.log_command(s, cmd)
                 last_cmd = cmd
+                in_force[0] = cmd
                 n += 1
                 if progress is not None:
                     progress(n, total)
