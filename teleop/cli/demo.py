@@ -1,0 +1,117 @@
+"""``glove-teleop demo``: a simulated operator picks and places a box by gestures, one command."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+from teleop.cli import common
+from teleop.cli.common import TaskFailed, UsageError
+
+HELP = "the embedded demo: a simulated operator picks and places a box by gestures"
+DESCRIPTION = (
+    "Trains the spotter of synthetic user --user on simulated demonstrations (the 'ours' "
+    "configuration; cached in DIR/spotter.npz, so a second run skips training), then a simulated "
+    "operator performs --task by gestures through the whole pipeline (glove, spotter, Table I, "
+    "jogging, cell): pick-place puts the medium box on the tray, poses saves two poses, returns "
+    "and loops, all does both. Writes DIR/demo.rrd (Rerun), DIR/summary.json and DIR/spotter.npz, "
+    "prints a report and the command that opens the recording. Exit status 1 when the task failed."
+)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    from teleop.operator.tasks import TASK_NAMES
+
+    parser.add_argument(
+        "--out", type=Path, default=Path("out"), metavar="DIR", help="output folder (default out/)"
+    )
+    parser.add_argument(
+        "--seed", type=common.non_negative_int, default=0, help="seed of the run (default 0)"
+    )
+    parser.add_argument(
+        "--user", type=common.positive_int, default=1, help="synthetic user id (default 1)"
+    )
+    parser.add_argument(
+        "--task", choices=TASK_NAMES, default="all", help="what the operator does (default all)"
+    )
+    parser.add_argument(
+        "--mode",
+        choices=("hold", "latched"),
+        default="hold",
+        help="hold-to-jog (default) or latched",
+    )
+    common.add_common(parser, json_out=True)
+
+
+def _say(args: argparse.Namespace, text: str) -> None:
+    if not args.quiet:
+        print(text, file=sys.stderr, flush=True)
+
+
+def run(args: argparse.Namespace) -> int:
+    out: Path = args.out
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"--out {out}: exists and is not a folder")
+    if args.json is not None and str(args.json) != "-" and not args.json.parent.is_dir():
+        raise UsageError(f"--json {args.json}: folder {args.json.parent} does not exist")
+    if not out.parent.is_dir() and out.parent != Path(""):
+        raise UsageError(f"--out {out}: folder {out.parent} does not exist")
+    out.mkdir(exist_ok=True)
+
+    from teleop.operator.demo import demo_user, run_demo, train_demo_spotter
+    from teleop.operator.tasks import task_by_name
+
+    wall0 = time.perf_counter()
+    task = task_by_name(args.task)
+    user = demo_user(args.user)
+    cache = out / "spotter.npz"
+    _say(args, f"demo: training the spotter of user {args.user} (seed {args.seed}) ...")
+    spotter, trained, train_s = train_demo_spotter(user, args.seed, cache=cache)
+    how = f"trained in {train_s:.1f} s" if trained else f"loaded from {cache}"
+    _say(args, f"demo: spotter {how}")
+    _say(args, f"demo: the operator performs {task.name!r} ({args.mode}) ...")
+    progress = common.Progress("demo session [s]", quiet=args.quiet)
+
+    def tick(sim_s: float) -> None:
+        progress.update(1, f"{sim_s:.0f} s simulated")
+
+    rrd = out / "demo.rrd"
+    result = run_demo(task, user, spotter, seed=args.seed, mode=args.mode, rrd=rrd, progress=tick)
+    progress.done()
+    wall = time.perf_counter() - wall0
+    doc = result.to_dict()
+    doc["spotter_trained"] = trained
+    doc["training_s"] = train_s
+    doc["wall_s"] = wall
+    doc["realtime_factor"] = result.sim_s / result.session_wall_s if result.session_wall_s else None
+    doc["rrd"] = str(rrd)
+    doc["spotter"] = str(cache)
+    common.write_json(out / "summary.json", doc)
+    if args.json is not None:
+        if str(args.json) == "-":
+            print(json.dumps(common._finite(doc), indent=2, default=common._default))
+        else:
+            common.write_json(args.json, doc)
+    err = result.placement_error_m
+    lines = [
+        f"demo {task.name} (user {args.user}, seed {args.seed}, {args.mode}): "
+        + ("SUCCESS" if result.task_success else "FAILED"),
+        f"  placement error: {'n/a' if err is None else f'{err * 1e3:.1f} mm'}"
+        + ("" if result.box_on_tray is None else f", box on tray: {result.box_on_tray}"),
+        f"  gestures: {result.score.intended} intended, {result.score.reported} reported; "
+        f"substitutions {result.score.substitutions}, insertions {result.score.insertions}, "
+        f"deletions {result.score.deletions}; corrections {result.corrections}",
+        f"  {result.sim_s:.1f} s simulated, real-time factor {doc['realtime_factor']:.1f}, "
+        f"wall {wall:.1f} s (training {train_s:.1f} s)",
+        f"  wrote {out / 'summary.json'}, {cache}; open the recording with: rerun {rrd}",
+    ]
+    if result.gave_up:
+        lines.insert(1, f"  the operator gave up: {result.gave_up}")
+    if args.json is None or str(args.json) != "-":
+        print("\n".join(lines))
+    if not result.task_success:
+        raise TaskFailed(f"task {task.name} not done ({result.gave_up or 'see summary.json'})")
+    return 0
