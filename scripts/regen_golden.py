@@ -51,6 +51,29 @@ def build(name: str) -> Trajectory:
     return Trajectory.from_run(run, linear_speed_mps=v, angular_speed_rps=w, decimate=DECIMATE)
 
 
+E2E_DIR = GOLDEN_DIR / "e2e"
+E2E_RECORDING = E2E_DIR / "pick_place_glove.npz"
+E2E_TRACE = E2E_DIR / "pick_place_trace.npz"
+
+
+def regen_e2e(check: bool, new_recording: bool) -> int:
+    """The end-to-end case: glove recording → trained spotter → commands → TCP trajectory."""
+    from teleop.operator.e2e import E2ETrace, make_e2e_recording, replay_e2e
+
+    E2E_DIR.mkdir(parents=True, exist_ok=True)
+    if new_recording and not check:
+        make_e2e_recording().save(E2E_RECORDING)
+        print(f"e2e: wrote {E2E_RECORDING} ({E2E_RECORDING.stat().st_size / 1e3:.0f} kB)")
+    trace = replay_e2e(E2E_RECORDING)
+    if check:
+        diffs = E2ETrace.load(E2E_TRACE).differences(trace) if E2E_TRACE.exists() else ["missing"]
+        print("e2e: " + ("ok" if not diffs else "; ".join(diffs)))
+        return 1 if diffs else 0
+    trace.save(E2E_TRACE)
+    print(f"e2e: wrote {E2E_TRACE} ({len(trace.t_s)} rows, {len(trace.spot_gesture)} spot changes)")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -58,7 +81,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--check", action="store_true", help="compare with the stored files, write nothing"
     )
+    ap.add_argument("--e2e", action="store_true", help="only the end-to-end case")
+    ap.add_argument(
+        "--new-recording", action="store_true", help="with --e2e: re-simulate its glove recording"
+    )
     args = ap.parse_args(argv)
+    if args.e2e:
+        return regen_e2e(args.check, args.new_recording)
     GOLDEN_DIR.mkdir(parents=True, exist_ok=True)
     bad = 0
     for name in CASES:

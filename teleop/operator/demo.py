@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from glove.io.recording import Recording
 from glove.sim.handshapes import PAPER_GESTURES
 from glove.sim.scripts import training_demonstrations
 from glove.sim.simulated import population, simulate_session
@@ -130,6 +131,8 @@ class DemoResult:
     final_box_m: list[float] | None = None
     tick_t_s: np.ndarray = field(default_factory=lambda: np.empty(0), repr=False)
     tcp_pos_m: np.ndarray = field(default_factory=lambda: np.empty((0, 3)), repr=False)
+    truth: Recording | None = field(default=None, repr=False)
+    """The operator's glove stream with its ground truth."""
 
     def to_dict(self) -> dict:
         return {
@@ -230,4 +233,5 @@ def run_demo(
         final_box_m=box_m,
         tick_t_s=result.tick_t_s,
         tcp_pos_m=result.tcp_pos_m,
+        truth=truth,
     )
