@@ -2,17 +2,16 @@
 
 :func:`~glove.sim.simulated.simulate_session` generates a whole session from a script known in
 advance. A closed-loop operator decides its next gesture from what the robot did, so it needs the
-same hand and sensor one sample at a time: :class:`LiveGlove`. :meth:`LiveGlove.show` starts a
-transition from wherever the hand is (mid-transition included) to a fresh repetition of a shape,
-with the same per-finger timing windows, transition durations and hold sway as the offline
-simulator (the same
-:class:`~glove.sim.synthetic_user.SyntheticUser` and :class:`~glove.sim.config.SimConfig`, so the
-same transition errors can happen); :meth:`LiveGlove.next_sample` evaluates the hand at the next
-jittered sample time and passes it through the sensor model (tremor with a random-walk phase,
-abduction/flexion cross-talk, the user's reading gain and offset, Ornstein-Uhlenbeck drift on a 1 s
-grid, white noise, 8-bit quantisation). Every sample keeps its ground truth (class or no label;
-phase HOLD, TRANSITION or REST), and :meth:`LiveGlove.recording` returns them as a
-:class:`~glove.io.recording.Recording`.
+same hand and sensor one sample at a time: :class:`LiveGlove`.
+
+:meth:`LiveGlove.show` starts a transition from wherever the hand is (mid-transition included) to a
+fresh repetition of a shape, with the per-finger timing windows, transition durations and hold sway
+of the offline simulator (the same ``SyntheticUser`` and ``SimConfig``, so the same transition
+errors can happen). :meth:`LiveGlove.next_sample` evaluates the hand at the next jittered sample
+time and passes it through the sensor model (tremor with a random-walk phase, abduction/flexion
+cross-talk, the user's reading gain and offset, Ornstein-Uhlenbeck drift on a 1 s grid, white noise,
+8-bit quantisation). Every sample keeps its ground truth (class or no label; phase HOLD, TRANSITION
+or REST); :meth:`LiveGlove.recording` returns them as a :class:`~glove.io.recording.Recording`.
 """
 
 from __future__ import annotations

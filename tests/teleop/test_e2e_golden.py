@@ -1,8 +1,9 @@
 """End-to-end golden case: the committed glove recording (tests/golden/e2e/pick_place_glove.npz) →
 the demo's spotter trained from seed 0 → Table I → jogging → the TCP trajectory, compared with the
-stored trace (tests/golden/e2e/pick_place_trace.npz) under teleop.control.trajectory.Tolerance (0.1 mm
-TCP position, 1e-4 rad orientation; identical spotter decisions and attachment). It fails when the
-spotter's training or decisions, the command map, the controller or the cell change behaviour.
+stored trace (tests/golden/e2e/pick_place_trace.npz) under teleop.control.trajectory.Tolerance
+(0.1 mm TCP position, 1e-4 rad orientation; identical spotter decisions and attachment). It
+fails when the spotter's training or decisions, the command map, the controller or the cell change
+behaviour.
 
 Regenerate after an intended change: ``PYTHONPATH=. .venv/bin/python scripts/regen_golden.py --e2e``
 (``--new-recording`` also re-simulates the glove recording).
