@@ -35,6 +35,7 @@ from teleop.operator.truth import SpottingScore, score_spotting
 
 __all__ = [
     "JOG_SPEED_MPS",
+    "LATCHED_JOG_SPEED_MPS",
     "PLACEMENT_TOLERANCE_M",
     "POPULATION_SEED",
     "TRAIN_REPS",
@@ -55,6 +56,9 @@ JOG_SPEED_MPS = 0.05
 """The demo jogs at half the controller's default speed: a short tap (a command lasting ~0.3 s, the
 least the spotter's filter and the hand's transitions allow) then moves ~2 cm instead of ~4 cm, fine
 enough to place a box within 2 cm."""
+LATCHED_JOG_SPEED_MPS = 0.025
+"""Latched jogging goes on until STOP is spotted, ~0.7 s after the hand starts its move to G1 (its
+transition and the filter): at 0.025 m/s the shortest step is ~2 cm, as in hold-to-jog."""
 _REST_TOLERANCE_M = 0.005  # the box's bottom within this of the tray floor: it rests on it
 
 
@@ -178,9 +182,10 @@ def run_demo(
 
     cmap = CommandMap.paper()
     cell = Cell()
-    controller = JogController(cell, JogConfig(mode=JogMode(mode), linear_speed_mps=JOG_SPEED_MPS))
+    speed = JOG_SPEED_MPS if mode == "hold" else LATCHED_JOG_SPEED_MPS
+    controller = JogController(cell, JogConfig(mode=JogMode(mode), linear_speed_mps=speed))
     if operator_config is None:
-        operator_config = OperatorConfig(jog_speed_mps=JOG_SPEED_MPS)
+        operator_config = OperatorConfig(jog_speed_mps=speed)
     glove_seed = int(np.random.SeedSequence([seed, user.user_id, 2]).generate_state(1)[0])
     operator = SimulatedOperator(
         task, user, cell, cmap, seed=glove_seed, mode=mode, config=operator_config

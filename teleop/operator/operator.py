@@ -70,7 +70,9 @@ class OperatorConfig:
         lead_s: initial estimate of the time from starting STOP until the arm brakes [s], per
             mode (``None``: 0.35 s hold-to-jog, 0.8 s latched); learned from overshoots.
         tap_threshold_m: errors below this are closed by taps rather than a full-speed jog.
-        tap_extra_s: initial estimate of how much longer than the hold a tap's command lasts [s].
+        tap_extra_s: initial estimate of how much longer than the hold a tap's motion lasts [s]
+            (``None``: 0.1 s hold-to-jog; 0.7 s latched, where the motion goes on until STOP is
+            spotted at the end of the hand's transition to G1).
         tap_min_hold_s, tap_max_hold_s: bounds of a tap's hold [s].
         one_shot_hold_s: how long a one-shot gesture (VACUUM, SAVE_POSE) is held once it worked.
         stop_hold_s: the shortest hold of G1 between two gestures.
@@ -94,7 +96,7 @@ class OperatorConfig:
     hold_timeout_s: float = 0.1
     lead_s: float | None = None
     tap_threshold_m: float = 0.03
-    tap_extra_s: float = 0.1
+    tap_extra_s: float | None = None
     tap_min_hold_s: float = 0.12
     tap_max_hold_s: float = 0.8
     one_shot_hold_s: float = 0.3
@@ -121,7 +123,7 @@ class OperatorConfig:
         object.__setattr__(self, "reaction_s", (lo, hi))
         for f in dataclasses.fields(self):
             v = getattr(self, f.name)
-            if f.name in ("reaction_s", "lead_s") or (f.name == "lead_s" and v is None):
+            if f.name in ("reaction_s", "lead_s", "tap_extra_s"):
                 continue
             if (
                 isinstance(v, bool)
@@ -195,7 +197,9 @@ class SimulatedOperator(GloveSource):
         p0, q0 = cell.tcp_pose()
         self.start_pos_m, self.start_quat_wxyz = np.array(p0), np.array(q0)
         self.lead_s = cfg.lead_s if cfg.lead_s is not None else (0.35 if mode == "hold" else 0.8)
-        self.tap_extra_s = cfg.tap_extra_s
+        self.tap_extra_s = (
+            cfg.tap_extra_s if cfg.tap_extra_s is not None else (0.1 if mode == "hold" else 0.7)
+        )
         self.intents: list[tuple[float, Command]] = []
         self.events: list[Event] = []
         self.corrections = 0
