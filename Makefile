@@ -1,10 +1,10 @@
-# Quick start: `make test`. The virtual environment lives in .venv and is created when missing.
+# Quick start: `make demo`, `make test`. The virtual environment lives in .venv and is created when missing.
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: test test-slow lint check-wheel install system-deps clean
+.PHONY: demo test test-slow lint check-wheel install system-deps clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -16,6 +16,10 @@ $(STAMP): pyproject.toml | $(PY)
 	touch $(STAMP)
 
 install: $(STAMP)
+
+# The demo: a simulated operator picks and places the box by gestures (out/demo.rrd, out/summary.json).
+demo: system-deps $(STAMP)
+	$(VENV)/bin/glove-teleop demo --out out/
 
 # Debian packages the tests and pictures need: OSMesa, MuJoCo's CPU renderer on a machine without a
 # display. Installed when missing and we may (root); otherwise say what to install.

@@ -88,3 +88,26 @@ def matrix_to_rotvec(r: NDArray[np.float64]) -> NDArray[np.float64]:
         v = m[:, k] / math.sqrt(max(m[k, k], 1e-12))
         return v * theta
     return axis * (theta / (2.0 * s))
+
+
+def relative_rotvec(a_wxyz: ArrayLike, b_wxyz: ArrayLike) -> NDArray[np.float64]:
+    """The rotation vector [rad] of ``a ⊗ b⁻¹``: the world-frame turn taking orientation ``b`` to
+    orientation ``a`` (unit quaternions, wxyz; angle in ``[0, π]``: ``q`` and ``-q`` agree)."""
+    w1, x1, y1, z1 = np.asarray(a_wxyz, dtype=np.float64)
+    w2, x2, y2, z2 = np.asarray(b_wxyz, dtype=np.float64) * np.array([1.0, -1.0, -1.0, -1.0])
+    q = np.array(
+        [
+            w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+            w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+            w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+            w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
+        ]
+    )
+    q /= np.linalg.norm(q)
+    if q[0] < 0:  # the same rotation with w >= 0: the shorter way round
+        q = -q
+    w, xyz = min(q[0], 1.0), q[1:]
+    s = float(np.linalg.norm(xyz))
+    if s < 1e-9:
+        return (2.0 / w) * xyz
+    return (2.0 * np.arctan2(s, w) / s) * xyz

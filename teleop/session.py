@@ -19,7 +19,7 @@ from __future__ import annotations
 import logging
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -29,7 +29,7 @@ from glove.layout import SAMPLE_PERIOD_S
 from glove.source import GloveSource
 from teleop.commands.command import Command
 from teleop.commands.command_map import CommandMap
-from teleop.control.loop import CONTROL_PERIOD_S, TIME_EPS_S, ControlLoop
+from teleop.control.loop import CONTROL_PERIOD_S, TIME_EPS_S, ControlLoop, TickListener
 from teleop.errors import TeleopError
 from teleop.protocols import Controller, GestureSpotter, RobotCell, SessionRecorder
 
@@ -142,6 +142,8 @@ class Session:
         cell: e.g. the :class:`teleop.sim.cell.Cell`.
         recorder: e.g. a :class:`teleop.recording.recorder.Recorder`, or None.
         config: the clock settings.
+        listeners: called after every control tick with its
+            :class:`~teleop.control.loop.TickState`, in order (``Session.loop.add_listener``).
 
     Attributes:
         loop: the control loop; add listeners to it (:meth:`ControlLoop.add_listener`) before
@@ -161,6 +163,7 @@ class Session:
         cell: RobotCell,
         recorder: SessionRecorder | None = None,
         config: SessionConfig | None = None,
+        listeners: Sequence[TickListener] = (),
     ) -> None:
         self.source = source
         self.spotter = spotter
@@ -173,6 +176,8 @@ class Session:
         self.loop = ControlLoop(
             controller, cell, recorder=recorder, control_period_s=self.config.control_period_s
         )
+        for listener in listeners:
+            self.loop.add_listener(listener)
         self._ran = False
 
     def run(

@@ -25,6 +25,7 @@ DISTRIBUTION = "glove-teleop"
 """The distribution whose installed version ``--version`` prints."""
 
 SUBCOMMANDS = (
+    "demo",
     "simulate",
     "info",
     "record",

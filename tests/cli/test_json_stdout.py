@@ -26,6 +26,7 @@ def _argv(name, files, tmp_path):
     """The command line of subcommand ``name`` without ``--json -``, and a word of its report."""
     model, test = str(files["model"]), str(files["test"])
     return {
+        "demo": (["--out", str(tmp_path / "demo"), "--task", "poses", "--quiet"], "demo poses"),
         "simulate": (["--out", str(tmp_path / "s.npz"), "--reps", "1"], "wrote "),
         "info": ([test], "samples "),
         "train": (
@@ -45,6 +46,7 @@ def _argv(name, files, tmp_path):
 
 
 JSON_SUBCOMMANDS = (
+    pytest.param("demo", marks=pytest.mark.slow),  # trains a spotter and runs a task: ~15 s
     "simulate",
     "info",
     "record",
@@ -64,7 +66,7 @@ def test_the_cases_cover_every_subcommand_that_takes_json():
         for name, p in subparsers.items()
         if any("--json" in a.option_strings for a in p._actions)
     }
-    assert takes_json == set(JSON_SUBCOMMANDS)
+    assert takes_json == {getattr(c, "values", (c,))[0] for c in JSON_SUBCOMMANDS}
 
 
 @pytest.mark.parametrize("name", JSON_SUBCOMMANDS)

@@ -82,3 +82,30 @@ def test_bad_shapes_are_named():
         TeleopError, match=r"matrix_to_quat: expected an array of shape \(\.\.\., 3, 3\)"
     ):
         fr.matrix_to_quat(np.eye(4))
+
+
+def test_relative_rotvec_is_the_world_turn_from_b_to_a():
+    from teleop.frames import relative_rotvec
+
+    def quat(axis, angle):
+        axis = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
+        return np.concatenate([[np.cos(angle / 2)], np.sin(angle / 2) * axis])
+
+    b = quat([0, 1, 0], 0.4)
+    turn = quat([0, 0, 1], 0.3)  # applied in the world frame: a = turn ⊗ b
+    w1, x1, y1, z1 = turn
+    w2, x2, y2, z2 = b
+    a = np.array(
+        [
+            w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+            w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+            w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+            w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
+        ]
+    )
+    np.testing.assert_allclose(relative_rotvec(a, b), [0, 0, 0.3], atol=1e-12)
+    np.testing.assert_allclose(relative_rotvec(-a, b), [0, 0, 0.3], atol=1e-12)  # q and -q
+    np.testing.assert_allclose(relative_rotvec(b, b), 0.0, atol=1e-12)
+    big = quat([1, 0, 0], 3.0)  # beyond pi one way is 2 pi - angle the other way
+    np.testing.assert_allclose(np.linalg.norm(relative_rotvec(big, quat([1, 0, 0], -3.0))),
+                               2 * np.pi - 6.0, atol=1e-12)  # fmt: skip
