@@ -6,9 +6,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from spotting.evaluation import StreamMetrics, stream_metrics
 
 from glove.io.recording import Recording
+from spotting.evaluation import StreamMetrics, stream_metrics
 
 __all__ = ["SpottingScore", "decisions_per_sample", "score_spotting"]
 

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from teleop.control import JogStatus
 
 from glove.sim.simulated import population
 from teleop.commands import Command, CommandMap
+from teleop.control import JogStatus
 from teleop.control.loop import TickState
 from teleop.operator.operator import OperatorConfig, SimulatedOperator
 from teleop.operator.perception import Perception
