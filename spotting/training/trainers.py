@@ -176,6 +176,9 @@ class BackpropMomentum(_Trainer):
             (one update per pattern, shuffled every epoch with ``rng``).
         target_loss: stop early once the mean loss E/N is at or below this.
         progress: optional ``progress(epoch, epochs, mean_loss)``.
+        reference: online mode only: run the NumPy loop (the reference implementation, ~6x
+            slower) instead of the compiled kernel of :mod:`spotting.training.online_backprop`;
+            both give the same weights to rounding.
     """
 
     name = "backprop"
@@ -189,8 +192,10 @@ class BackpropMomentum(_Trainer):
         mode: str = "batch",
         target_loss: float | None = None,
         progress: ProgressFn | None = None,
+        reference: bool = False,
     ):
         super().__init__(epochs, target_loss, progress)
+        self.reference = bool(reference)
         self.alpha = _positive("backprop alpha", alpha)
         self.beta = _positive("backprop beta", beta, allow_zero=True)
         if self.beta >= 1:
@@ -205,8 +210,23 @@ class BackpropMomentum(_Trainer):
         dw = np.zeros(mlp.n_params)
         curve: list[float] = []
         reached = False
+        compiled = self.mode == "online" and not self.reference
+        if compiled:  # imported here: numba's import and cache load cost ~0.4 s, paid only if used
+            from spotting.training.online_backprop import online_backprop_epoch
         for epoch in range(1, self.epochs + 1):
-            if self.mode == "batch":
+            if compiled:  # the compiled per-pattern loop (same order, same rng draws)
+                loss = mlp.loss(x, t)
+                online_backprop_epoch(
+                    mlp.params,
+                    dw,
+                    x,
+                    t,
+                    rng.permutation(n),
+                    n_hidden=mlp.n_hidden,
+                    alpha=self.alpha,
+                    beta=self.beta,
+                )
+            elif self.mode == "batch":
                 loss, g = mlp.loss_and_gradient(x, t)
                 dw *= self.beta
                 dw -= (self.alpha / n) * g
