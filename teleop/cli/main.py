@@ -22,6 +22,7 @@ SUBCOMMANDS = (
     "info",
     "record",
     "train",
+    "enroll",
     "evaluate",
     "reproduce",
     "jog",
