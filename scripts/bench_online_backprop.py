@@ -6,7 +6,8 @@
 Data: net 1 of Test 4 (44-44-30) for simulated user 0 of seed 0, exactly the patterns
 ``train_spotter`` builds with the ``paper`` configuration (captured from its net-1 trainer call).
 Reports the kernel's cold (empty numba cache) and warm compile/load time, ms per epoch of both
-implementations (median of 3), and ``--epochs`` online epochs against the same number of batch
+implementations (median of 3; wall clock and this process's CPU time, since a shared machine
+inflates the first), and ``--epochs`` online epochs against the same number of batch
 epochs (the other reading of "10 000 iterations"): seconds and final mean loss E/N.
 """
 
@@ -71,12 +72,15 @@ def compile_seconds(cache_dir: str) -> float:
     return float(out.stdout.strip())
 
 
-def ms_per_epoch(net, x, t, epochs: int, reference: bool) -> float:
-    runs = []
+def ms_per_epoch(net, x, t, epochs: int, reference: bool) -> dict[str, float]:
+    """Median of 3 runs of ``epochs`` epochs: wall-clock and CPU (this process) ms per epoch."""
+    wall, cpu = [], []
     for r in range(3):
         tr = BackpropMomentum(epochs=epochs, mode="online", reference=reference)
-        runs.append(tr.fit(net.copy(), x, t, np.random.default_rng(r)).seconds / epochs * 1e3)
-    return float(np.median(runs))
+        c0 = time.process_time()
+        wall.append(tr.fit(net.copy(), x, t, np.random.default_rng(r)).seconds / epochs * 1e3)
+        cpu.append((time.process_time() - c0) / epochs * 1e3)
+    return {"wall": float(np.median(wall)), "cpu": float(np.median(cpu))}
 
 
 def main() -> int:
@@ -98,14 +102,16 @@ def main() -> int:
     out["numba_ms_per_epoch"] = ms_per_epoch(net, x, t, 50, False)
     print(json.dumps(out), flush=True)
     for mode in ("online", "batch"):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         rep = BackpropMomentum(epochs=a.epochs, mode=mode).fit(net.copy(), x, t, rng)
         out[mode] = {
             "epochs": rep.epochs,
             "seconds": time.perf_counter() - t0,
+            "cpu_seconds": time.process_time() - c0,
             "final_mean_loss": rep.final_loss,
         }
         print(json.dumps({mode: out[mode]}), flush=True)
+    out["load_average_1min"] = os.getloadavg()[0]  # the machine is shared: wall time inflates
     text = json.dumps(out, indent=2)
     print(text)
     if a.json:

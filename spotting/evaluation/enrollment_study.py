@@ -37,6 +37,14 @@ KS = (0, 1, 3, 5, 20)
 POPULATION_USERS = 12
 POPULATION_DEMOS = 5
 POPULATION_SEED = 1000
+POPULATION_FREE_MOVES = 120
+"""Random gesture-to-gesture moves per population user (their transitions: net 1's negatives).
+
+Tuned on seed 0 only (3 users, 20 repetitions, k = 1; mean RR / insertions per 1 000):
+0 moves: Test 2 99.83 / 8.3 (the demonstrations go from and back to rest only, so net 1 never
+learns a gesture-to-gesture transition); 30: Tests 1 and 2 99.67 / 0.0 each; 60: Test 2 99.67 /
+0.0; 120: Tests 1 and 2 99.83 / 0.0 each (population build 11-18 s on the loaded machine).
+"""
 
 
 def population_config(n_lag: int, *, seed: int = 0):
@@ -51,11 +59,17 @@ def build_population_model(
     n_users: int = POPULATION_USERS,
     demos: int = POPULATION_DEMOS,
     seed: int = POPULATION_SEED,
+    free_moves: int = POPULATION_FREE_MOVES,
 ) -> Spotter:
     """The population spotter of the ten paper gestures, on the calibrated simulator."""
     gestures = runner.gestures_of("paper")
     sessions = simulate_population(
-        gestures, n_users=n_users, demos=demos, seed=seed, sim=runner.calibrated_sim()
+        gestures,
+        n_users=n_users,
+        demos=demos,
+        seed=seed,
+        sim=runner.calibrated_sim(),
+        free_moves=free_moves,
     )
     return train_population(sessions, population_config(n_lag, seed=seed), gestures)
 
@@ -92,6 +106,7 @@ def enrollment_curve(
     users: int = 3,
     reps: int = 20,
     population: dict[int, Spotter] | None = None,
+    free_moves: int = POPULATION_FREE_MOVES,
 ) -> list[CurvePoint]:
     """RR and insertions of the enrolled spotter for every test and ``k`` (see the module doc)."""
     gestures = runner.gestures_of("paper")
@@ -105,7 +120,7 @@ def enrollment_curve(
         n_lag = runner.TESTS[test].n_lag
         if n_lag not in population:
             t0 = time.perf_counter()
-            population[n_lag] = build_population_model(n_lag)
+            population[n_lag] = build_population_model(n_lag, free_moves=free_moves)
             log.info("population model n=%d: %.1f s", n_lag, time.perf_counter() - t0)
         pop = population[n_lag]
         for k in ks:
@@ -153,6 +168,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     c.add_argument("--users", type=int, default=3)
     c.add_argument("--reps", type=int, default=20)
     c.add_argument("--json", default=None)
+    c.add_argument("--free-moves", type=int, default=POPULATION_FREE_MOVES)
     a = ap.parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(message)s")
     if a.cmd == "build":
@@ -160,7 +176,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         path = build_population_model(a.n_lag).save(a.out)
         print(f"wrote {path} ({time.perf_counter() - t0:.1f} s)")
         return 0
-    pts = enrollment_curve(a.tests, a.ks, seeds=a.seeds, users=a.users, reps=a.reps)
+    pts = enrollment_curve(
+        a.tests, a.ks, seeds=a.seeds, users=a.users, reps=a.reps, free_moves=a.free_moves
+    )
     print(format_curve(pts))
     if a.json:
         with open(a.json, "w") as f:

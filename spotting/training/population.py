@@ -36,9 +36,12 @@ def simulate_population(
     demos: int = 5,
     seed: int = 1000,
     sim: SimConfig | None = None,
+    free_moves: int = 0,
 ) -> list[Recording]:
     """One demonstration session per simulated user (``demos`` per gesture), users and sessions
-    drawn from ``seed`` (ids from 1000 on, so they never collide with an experiment's users)."""
+    drawn from ``seed`` (ids from 1000 on, so they never collide with an experiment's users); with
+    ``free_moves`` > 0 also a session of that many random gesture-to-gesture moves per user, whose
+    transitions become net 1's negatives (the demonstrations only go from and back to rest)."""
     from glove.sim import scripts, simulated
 
     if isinstance(n_users, bool) or not isinstance(n_users, int) or n_users < 2:
@@ -58,6 +61,16 @@ def simulate_population(
                 config=sim,
             )
         )
+        if free_moves:
+            moves = scripts.random_sequence(tuple(gestures), free_moves, rng)
+            out.append(
+                simulated.simulate_session(
+                    moves,
+                    user,
+                    seed=int(np.random.SeedSequence([seed, u, 2]).generate_state(1)[0]),
+                    config=sim,
+                )
+            )
     return out
 
 
@@ -68,26 +81,28 @@ def train_population(
     *,
     ridge: float = DEFAULT_RIDGE,
 ) -> Spotter:
-    """Train the population spotter on ``sessions`` (one or more per user, one user each)."""
+    """Train the population spotter on ``sessions`` (one or more per user; each session holds one
+    user, told apart by the recordings' ``user`` ids)."""
     t0 = time.perf_counter()
     gestures = tuple(gestures)
-    per_user = [hold_means([s], gestures) for s in sessions]
-    for s, m in zip(sessions, per_user, strict=True):
+    owners = [int(s.user[0]) if len(s) else -1 for s in sessions]  # one user per session
+    by_user: dict[int, list[Recording]] = {}
+    for s, o in zip(sessions, owners, strict=True):
+        by_user.setdefault(o, []).append(s)
+    per_user = {o: hold_means(recs, gestures) for o, recs in by_user.items()}
+    for o, m in per_user.items():
         missing = [g for g in gestures if g not in m]
         if missing:
-            raise TrainingDataError(
-                f"population session {s.source!r}: no hold of {', '.join(missing)}"
-            )
-    reference = {g: np.mean([m[g] for m in per_user], axis=0) for g in gestures}
-    mapped = [
-        fit_sensor_map(m, reference, ridge=ridge).apply_to_recording(s)
-        for s, m in zip(sessions, per_user, strict=True)
-    ]
+            raise TrainingDataError(f"population user {o}: no hold of {', '.join(missing)}")
+    reference = {g: np.mean([m[g] for m in per_user.values()], axis=0) for g in gestures}
+    maps = {o: fit_sensor_map(m, reference, ridge=ridge) for o, m in per_user.items()}
+    mapped = [maps[o].apply_to_recording(s) for s, o in zip(sessions, owners, strict=True)]
     spotter, summary = train_spotter(mapped, config, gestures=gestures)
     spotter.meta["enrollment"] = {
         "hold_means_deg": {g: reference[g].tolist() for g in gestures},
         "ridge": ridge,
         "population_sessions": len(sessions),
+        "population_users": len(by_user),
     }
     log.info(
         "population spotter: %d sessions, %d net-1 patterns, %.1f s",

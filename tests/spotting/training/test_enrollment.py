@@ -109,3 +109,12 @@ def test_enroll_refuses_a_model_without_a_reference(population):
     plain = Spotter(model.net1, model.gesture_classes, model.scaler, model.config, meta={})
     with pytest.raises(TrainingDataError, match="no enrollment reference"):
         enroll(plain, sessions[0], 1)
+
+
+def test_population_with_free_moves_maps_each_users_sessions_with_that_users_map():
+    sessions = simulate_population(GESTURES, n_users=2, demos=1, seed=6, free_moves=6)
+    assert len(sessions) == 4 and [int(s.user[0]) for s in sessions] == [1000, 1000, 1001, 1001]
+    cfg = SpotterConfig.ours(n_lag=3).replace(epochs=20, nongestures="none")
+    model = train_population(sessions, cfg, GESTURES)
+    assert model.meta["enrollment"]["population_users"] == 2
+    assert model.meta["enrollment"]["population_sessions"] == 4

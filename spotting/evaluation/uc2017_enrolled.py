@@ -1,0 +1,152 @@
+"""UC2017 leave-one-user-out with enrollment: ``ours`` adapted with k labelled snapshots per class.
+
+For every held-out user u and every k: ``k`` snapshots of every class of u are drawn (seeded) as
+the enrollment data; they join the training users' snapshots, replicated so that together they
+weigh ``enroll_weight`` times one average training user's share of that class, and the ``ours``
+ensemble of :mod:`spotting.experiments.uc2017_louo` (per-user standardisation from u's unlabelled
+snapshots, iRprop+ with weight decay and a noisy copy, outputs averaged) is trained on the lot. It
+is scored, 24-way, on u's **other** snapshots only (the enrollment ones are excluded). A user with
+no more than k snapshots of some class is skipped for that k (UC2017's user 6 has 5 per class).
+
+Command line::
+
+    python -m spotting.evaluation.uc2017_enrolled --ks 1 3 5 [--json PATH]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import sys
+import time
+from collections.abc import Sequence
+from dataclasses import asdict
+
+import numpy as np
+
+from glove.datasets.uc2017 import UC2017Data, load_uc2017
+from spotting.blas_threads import blas_threads
+from spotting.errors import TrainingDataError
+from spotting.experiments.uc2017_louo import LouoSettings, per_user_standardise
+from spotting.features import Scaler
+from spotting.mlp import MLP
+from spotting.training.trainers import IRpropPlus
+
+log = logging.getLogger(__name__)
+
+ENROLL_WEIGHT = 1.0
+"""The enrollment snapshots of a class weigh this many average training users of that class."""
+
+
+def enrollment_rows(
+    gesture: np.ndarray, rows: np.ndarray, k: int, rng: np.random.Generator
+) -> np.ndarray | None:
+    """``k`` of ``rows`` per class (drawn with ``rng``), or ``None`` when a class has ≤ k rows."""
+    picks = []
+    for c in np.unique(gesture[rows]):
+        of_c = rows[gesture[rows] == c]
+        if of_c.size <= k:
+            return None
+        picks.append(rng.choice(of_c, size=k, replace=False))
+    return np.sort(np.concatenate(picks))
+
+
+def _ensemble(x_tr, t_tr, x_te, s: LouoSettings, seed: Sequence[int]) -> np.ndarray:
+    """The ``ours`` ensemble of uc2017_louo: averaged outputs of ``s.ensemble`` nets."""
+    y = np.zeros((x_te.shape[0], t_tr.shape[1]))
+    for e in range(s.ensemble):
+        rng = np.random.default_rng([*seed, e])
+        net = MLP(t_tr.shape[1], rng, n_hidden=s.hidden)
+        xa = np.concatenate([x_tr, x_tr + s.noise * rng.standard_normal(x_tr.shape)])
+        ta = np.concatenate([t_tr, t_tr])
+        IRpropPlus(s.ours_epochs, weight_decay=s.weight_decay).fit(net, xa, ta, rng)
+        y += net.forward(x_te)
+    return y / s.ensemble
+
+
+def evaluate_louo_enrolled(
+    data: UC2017Data,
+    ks: Sequence[int] = (1, 3, 5),
+    settings: LouoSettings | None = None,
+    *,
+    enroll_weight: float = ENROLL_WEIGHT,
+) -> dict:
+    """``{"enrolled": {k: {"accuracy", "per_user"}}, "details": {...}}`` (percent)."""
+    settings = settings if settings is not None else LouoSettings()
+    users = data.users
+    if len(users) < 2:
+        raise TrainingDataError(f"leave-one-user-out needs at least 2 users, got {len(users)}")
+    gesture = data.gesture.astype(np.int64)
+    classes = np.arange(1, 25)
+    z = per_user_standardise(data.raw.astype(np.float64), data.user)
+    feats = np.concatenate([z, z], axis=1)  # snapshots: x(t−n) := x(t), as uc2017_louo
+    out: dict = {}
+    skipped: dict[str, list[int]] = {}
+    t0 = time.perf_counter()
+    with blas_threads(1):
+        for k in ks:
+            correct = total = 0
+            per_user: dict[str, float] = {}
+            for u in users:
+                rows_u = np.flatnonzero(data.user == u)
+                rng = np.random.default_rng([settings.seed, int(u), int(k)])
+                enr = enrollment_rows(gesture, rows_u, int(k), rng)
+                if enr is None:
+                    skipped.setdefault(str(k), []).append(int(u))
+                    continue
+                test = np.setdiff1d(rows_u, enr)
+                train = np.flatnonzero(data.user != u)
+                share = train.size / (len(users) - 1) / classes.size  # one user, one class
+                reps = max(1, int(round(enroll_weight * share / k)))
+                tr = np.concatenate([train, np.repeat(enr, reps)])
+                scaler = Scaler.fit(feats[tr])
+                t_tr = (gesture[tr][:, None] == classes[None, :]).astype(np.float64)
+                y = _ensemble(
+                    scaler.transform(feats[tr]),
+                    t_tr,
+                    scaler.transform(feats[test]),
+                    settings,
+                    (settings.seed, int(u), int(k)),
+                )
+                ok = int(np.sum(classes[y.argmax(1)] == gesture[test]))
+                correct += ok
+                total += test.size
+                per_user[str(u)] = 100.0 * ok / test.size
+                log.info("k=%d user %d: %.1f %% (%d scored)", k, u, per_user[str(u)], test.size)
+            out[str(k)] = {
+                "accuracy": 100.0 * correct / total if total else None,  # None: nobody scored
+                "per_user": per_user,
+            }
+    details = {
+        "method": (
+            "ours adapted: the ours ensemble retrained with the test user's k labelled snapshots "
+            f"per class (weight {enroll_weight} user), scored on the user's other snapshots"
+        ),
+        "skipped_users": skipped,
+        "seconds": time.perf_counter() - t0,
+        "settings": {
+            k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(settings).items()
+        },
+    }
+    return {"enrolled": out, "details": details}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m spotting.evaluation.uc2017_enrolled")
+    ap.add_argument("--ks", type=int, nargs="+", default=[1, 3, 5])
+    ap.add_argument("--csv", default=None)
+    ap.add_argument("--json", default=None)
+    a = ap.parse_args(argv)
+    logging.basicConfig(level=logging.INFO, format="%(message)s")
+    res = evaluate_louo_enrolled(load_uc2017(a.csv), a.ks)
+    for k, r in res["enrolled"].items():
+        print(f"k={k}: {r['accuracy']:.1f} %  per user {r['per_user']}")
+    if a.json:
+        with open(a.json, "w") as f:
+            json.dump(res, f, indent=2)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
