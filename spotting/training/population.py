@@ -85,7 +85,7 @@ def train_population(
     user, told apart by the recordings' ``user`` ids)."""
     t0 = time.perf_counter()
     gestures = tuple(gestures)
-    owners = [int(s.user[0]) if len(s) else -1 for s in sessions]  # one user per session
+    owners = [int(np.asarray(s.user)[0]) if len(s) else -1 for s in sessions]  # one user each
     by_user: dict[int, list[Recording]] = {}
     for s, o in zip(sessions, owners, strict=True):
         by_user.setdefault(o, []).append(s)
