@@ -30,6 +30,7 @@ SUBCOMMANDS = (
     "info",
     "record",
     "train",
+    "enroll",
     "evaluate",
     "reproduce",
     "jog",
