@@ -3,9 +3,9 @@
 Protocol: one population spotter per feature lag (Test 1: n = 1, Test 2: n = 3), trained by
 :func:`build_population_model` on simulated users of their own seed (never an evaluation user).
 For every evaluation seed and user, :func:`~spotting.experiments.user_data.make_user_data`
-simulates the user's 20-demonstrations session and the paper's test stream; the population spotter is enrolled
-from the first ``k`` demonstrations of every gesture of that session (k = 0: the population spotter
-as it is) and scored on the test stream with
+simulates the user's 20-demonstrations session and the paper's test stream; the population
+spotter is enrolled from the first ``k`` demonstrations of every gesture of that session (k = 0:
+the population spotter as it is) and scored on the test stream with
 :func:`~spotting.evaluation.stream_metrics.stream_metrics`.
 
 Command line (the figures of the report)::

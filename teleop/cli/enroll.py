@@ -10,7 +10,8 @@ from teleop.cli.common import UsageError, add_common, positive_int, write_json
 HELP = "adapt a population spotter to a new user from k demonstrations per gesture"
 DESCRIPTION = (
     "Enroll a new user: read a population spotter (built with `python -m "
-    "spotting.experiments.enrollment_study build --out population.npz`) and a labelled recording of "
+    "spotting.experiments.enrollment_study build --out population.npz`) and a labelled "
+    "recording of "
     "the user demonstrating the gestures (.npz or .csv, e.g. `glove-teleop simulate --script "
     "training`), fit a per-sensor gain and offset that map the user's gesture holds onto the "
     "population's, and save the adapted spotter (same nets, new input scaling). --k N uses only "
