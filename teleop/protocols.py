@@ -63,8 +63,17 @@ class Controller(Protocol):
         """What the last tick did."""
         ...
 
+    @property
+    def moving(self) -> bool:
+        """Whether the commanded twist is non-zero (a fault stop has not finished braking)."""
+        ...
+
     def command(self, cmd: Command, t_s: float) -> None:
         """A command arrives at ``t_s`` on the controller's clock."""
+        ...
+
+    def fault_stop(self, why: JogStatus) -> None:
+        """Brake to a stop on the current path and ignore every later command (a fault)."""
         ...
 
     def step(self, dt_s: float) -> NDArray[np.float64]:

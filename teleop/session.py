@@ -16,6 +16,7 @@ fire once per arrival run, and VACUUM_ON/OFF reach the cell's suction through th
 
 from __future__ import annotations
 
+import enum
 import logging
 import math
 import time
@@ -26,16 +27,49 @@ import numpy as np
 from numpy.typing import NDArray
 
 from glove.layout import SAMPLE_PERIOD_S
+from glove.sample import GloveSample
 from glove.source import GloveSource
 from teleop.commands.command import Command
 from teleop.commands.command_map import CommandMap
-from teleop.control.loop import CONTROL_PERIOD_S, TIME_EPS_S, ControlLoop
+from teleop.control.loop import CONTROL_PERIOD_S, TIME_EPS_S, ControlLoop, Trace
+from teleop.control.status import JogStatus
 from teleop.errors import TeleopError
+from teleop.glove_feed import FeedEnd, GloveFeed
 from teleop.protocols import Controller, GestureSpotter, RobotCell, SessionRecorder
 
-__all__ = ["Session", "SessionConfig", "SessionError", "SessionResult"]
+__all__ = [
+    "COMMAND_TIMEOUT_S",
+    "EndReason",
+    "Session",
+    "SessionConfig",
+    "SessionError",
+    "SessionResult",
+]
+
+COMMAND_TIMEOUT_S = 0.025
+"""The watchdog's command timeout (MoveIt Servo's incoming-command timeout): a silence this long
+after the last sample trips the fault stop at the first control tick that starts at or after it,
+at most 30 ms after the sample on the 10 ms tick grid (glove samples fall on a 5 ms grid). The
+price: one lost record (a 30 ms gap) may trip it too."""
 
 log = logging.getLogger(__name__)
+
+
+class EndReason(enum.Enum):
+    """Why a session ended (``SessionResult.ended_by``)."""
+
+    END = "end"
+    """The source ended."""
+    DURATION = "duration"
+    """``duration_s`` of session time ran."""
+    INTERRUPTED = "interrupted"
+    """KeyboardInterrupt (Ctrl-C; the command line turns SIGTERM into one)."""
+    GLOVE_TIMEOUT = "glove_timeout"
+    """No sample for the command timeout: the watchdog stopped the arm."""
+    GLOVE_LOST = "glove_lost"
+    """The source raised: the arm was stopped."""
+    ERROR = "error"
+    """Another stage raised (the exception propagates; :attr:`Session.result` holds the rest)."""
 
 
 class SessionError(TeleopError):
@@ -50,13 +84,26 @@ class SessionConfig:
         control_period_s: the control (IK) tick; a whole number of the cell's physics steps.
         tail_s: simulated time run after the last sample when the source ends (at least the sample
             period, so the last sample's command is acted on).
+        command_timeout_s: the watchdog: a gap between samples longer than this (on the sample
+            clock, or on the wall clock for a live source) stops the arm and ends the session.
+        max_stop_s: the longest a fault stop may tick before the session ends regardless.
+        live: pace the loop by the wall clock and read the source on a thread (None: the
+            source's ``live`` attribute, True for a serial glove). A replay or simulated source
+            is never waited for.
     """
 
     control_period_s: float = CONTROL_PERIOD_S
     tail_s: float = SAMPLE_PERIOD_S
+    command_timeout_s: float = COMMAND_TIMEOUT_S
+    max_stop_s: float = 0.5
+    live: bool | None = None
 
     def __post_init__(self) -> None:
-        for name in ("control_period_s", "tail_s"):
+        if self.live is not None and not isinstance(self.live, bool):
+            raise SessionError(
+                f"SessionConfig.live: expected True, False or None, got {self.live!r}"
+            )
+        for name in ("control_period_s", "tail_s", "command_timeout_s", "max_stop_s"):
             v = getattr(self, name)
             if (
                 isinstance(v, bool)
@@ -88,6 +135,11 @@ class SessionResult:
         boxes: box name → ``(position [m], quaternion wxyz)`` at the end.
         attached: the box held by the vacuum at the end, or None.
         interrupted: the run was stopped by KeyboardInterrupt (a serial glove has no end).
+        ended_by: why it ended (an :class:`EndReason` value).
+        error: the source's or the failing stage's error message, or None.
+        halt: after a fault stop, :func:`halt_figures` measured from the last sample, with
+            ``wall_latency_s`` (live: wall time from the last sample's arrival to the fault, else
+            None); None without a fault stop.
         tick_t_s: (ticks,) session time at the end of each tick.
         tcp_pos_m: (ticks, 3) TCP position after each tick.
         tcp_quat_wxyz: (ticks, 4) TCP orientation after each tick.
@@ -107,6 +159,9 @@ class SessionResult:
     boxes: dict[str, tuple[list[float], list[float]]]
     attached: str | None
     interrupted: bool = False
+    ended_by: str = EndReason.END.value
+    error: str | None = None
+    halt: dict[str, float | None] | None = None
     tick_t_s: NDArray[np.float64] = field(default_factory=lambda: np.empty(0), repr=False)
     tcp_pos_m: NDArray[np.float64] = field(default_factory=lambda: np.empty((0, 3)), repr=False)
     tcp_quat_wxyz: NDArray[np.float64] = field(default_factory=lambda: np.empty((0, 4)), repr=False)
@@ -128,7 +183,46 @@ class SessionResult:
             "boxes": {n: {"pos": p, "quat": q} for n, (p, q) in self.boxes.items()},
             "attached": self.attached,
             "interrupted": self.interrupted,
+            "ended_by": self.ended_by,
+            "error": self.error,
+            "halt": None if self.halt is None else dict(self.halt),
         }
+
+
+SETTLED_M = 2e-4
+"""A stopped TCP stays within this of where it comes to rest (0.2 mm)."""
+
+
+def halt_figures(trace: Trace, last_sample_s: float, fault_s: float) -> dict[str, float | None]:
+    """How a fault stop went, measured from the last sample (session time ``last_sample_s``).
+
+    Returns:
+        ``last_sample_s``; ``fault_s``, the start of the first stopping tick; ``stop_s``, the end
+        of the first tick from which on the TCP stays within :data:`SETTLED_M` of where it comes
+        to rest; ``travel_m``, the TCP's largest distance after the last sample from where it was
+        at that sample (linearly interpolated between ticks); ``end_s``, the last tick's end.
+    """
+    t, p = trace.t_s, trace.tcp_pos_m
+    out: dict[str, float | None] = {
+        "last_sample_s": last_sample_s,
+        "fault_s": fault_s,
+        "stop_s": None,
+        "travel_m": 0.0,
+        "end_s": float(t[-1]) if len(t) else 0.0,
+    }
+    k = int(np.searchsorted(t, last_sample_s + TIME_EPS_S))  # first row after the sample
+    if k >= len(t):
+        return out
+    if k == 0:
+        p_ref = p[0]
+    else:
+        f = (last_sample_s - t[k - 1]) / (t[k] - t[k - 1])
+        p_ref = p[k - 1] + f * (p[k] - p[k - 1])
+    out["travel_m"] = float(np.max(np.linalg.norm(p[k:] - p_ref, axis=1)))
+    away = np.linalg.norm(p[k:] - p[-1], axis=1) > SETTLED_M
+    last_away = int(np.nonzero(away)[0][-1]) + 1 if np.any(away) else 0
+    out["stop_s"] = float(t[k + last_away]) if k + last_away < len(t) else None
+    return out
 
 
 class Session:
@@ -174,15 +268,20 @@ class Session:
             controller, cell, recorder=recorder, control_period_s=self.config.control_period_s
         )
         self._ran = False
+        self.result: SessionResult | None = None
+        """The result of :meth:`run`, also when it raised (then ``ended_by`` is ``error``)."""
 
     def run(
         self,
         duration_s: float | None = None,
         progress: Callable[[int, int | None], None] | None = None,
     ) -> SessionResult:
-        """Run until the source ends, ``duration_s`` of session time, or KeyboardInterrupt.
+        """Run until the source ends or fails, the watchdog trips, ``duration_s``, or Ctrl-C.
 
-        A session runs once (its loop's clock and trace carry on otherwise).
+        A session runs once (its loop's clock and trace carry on otherwise). A source that raises
+        or goes silent for longer than the command timeout, and Ctrl-C, brake the arm to a stop on
+        its path (a fault stop) before the session ends; the result says how it ended. Any other
+        exception propagates after the same stop, with :attr:`result` set.
 
         Args:
             duration_s: stop at this session time [s] (samples at or after it are not read).
@@ -197,87 +296,247 @@ class Session:
         if self._ran:
             raise SessionError("Session.run: a session runs once; build a new one to run again")
         self._ran = True
-        wall0 = time.perf_counter()
-        loop, rec, spotter = self.loop, self.recorder, self.spotter
+        run = _Run(self, duration_s, progress)
         try:
-            total: int | None = len(self.source)  # type: ignore[arg-type]
-        except TypeError:
-            total = None
-        spotter.reset()
-        net1_names = list(spotter.gesture_classes)
-        net2_names = list(spotter.nongesture_classes) or None
-
-        cmd_samples: dict[str, int] = {}
-        cmd_runs: dict[str, int] = {}
-        spots: list[tuple[float, str | None]] = []
-        t_first: float | None = None
-        s_prev = -math.inf
-        n = 0
-        last_cmd: Command | None = None
-        last_gesture: str | None = None
-        interrupted = False
-        end_s: float | None = None
-        try:
-            for sample in self.source:
-                if t_first is None:
-                    t_first = float(sample.t)
-                s = float(sample.t) - t_first
-                if s < s_prev:
-                    raise SessionError(
-                        f"glove sample {n}: time {sample.t!r} s is before the previous sample's "
-                        f"{s_prev + t_first!r} s; expected a non-decreasing sample clock"
-                    )
-                if duration_s is not None and s >= duration_s - TIME_EPS_S:
-                    end_s = duration_s
-                    break
-                s_prev = s
-                loop.run_until(s)
-                spot = spotter.push(sample)
-                cmd = self.command_map.lookup(spot.gesture, sample.button)
-                if rec is not None:
-                    rec.log_glove(s, n, sample.angles, sample.button)
-                    rec.log_spot(s, spot, net1_names=net1_names, net2_names=net2_names)
-                loop.command(cmd, s)
-                label = cmd.label
-                cmd_samples[label] = cmd_samples.get(label, 0) + 1
-                if cmd is not last_cmd:
-                    cmd_runs[label] = cmd_runs.get(label, 0) + 1
-                if spot.gesture != last_gesture or n == 0:
-                    spots.append((s, spot.gesture))
-                    last_gesture = spot.gesture
-                last_cmd = cmd
-                n += 1
-                if progress is not None:
-                    progress(n, total)
-            if end_s is None:
-                end_s = s_prev + self.config.tail_s if n else 0.0
-                if duration_s is not None:
-                    end_s = min(end_s, duration_s)
-            loop.run_until(end_s)
+            if self._live():
+                run.live()
+            else:
+                run.replay()
         except KeyboardInterrupt:
-            interrupted = True
-            log.info("session interrupted after %d samples", n)
+            log.info("session interrupted after %d samples", run.n)
+            run.ended_by = EndReason.INTERRUPTED
+            run.stop(JogStatus.INTERRUPTED)
+        except BaseException as exc:
+            run.ended_by = EndReason.ERROR
+            run.error = f"{type(exc).__name__}: {exc}"
+            try:
+                run.stop(JogStatus.INTERRUPTED)
+            except Exception:  # noqa: BLE001 - the stage that failed may be the controller
+                log.exception("fault stop after %s failed", type(exc).__name__)
+            self.result = run.result()
+            raise
+        self.result = run.result()
+        return self.result
+
+    def _live(self) -> bool:
+        if self.config.live is not None:
+            return self.config.live
+        return bool(getattr(self.source, "live", False))
+
+
+class _Run:
+    """The state of one :meth:`Session.run`: counters, the watchdog, and the two ways to run."""
+
+    def __init__(
+        self,
+        session: Session,
+        duration_s: float | None,
+        progress: Callable[[int, int | None], None] | None,
+    ) -> None:
+        self.session = session
+        self.loop = session.loop
+        self.duration_s = duration_s
+        self.progress = progress
+        self.timeout_s = session.config.command_timeout_s
+        self.wall0 = time.perf_counter()
+        try:
+            self.total: int | None = len(session.source)  # type: ignore[arg-type]
+        except TypeError:
+            self.total = None
+        session.spotter.reset()
+        self.net1_names = list(session.spotter.gesture_classes)
+        self.net2_names = list(session.spotter.nongesture_classes) or None
+        self.cmd_samples: dict[str, int] = {}
+        self.cmd_runs: dict[str, int] = {}
+        self.spots: list[tuple[float, str | None]] = []
+        self.t_first: float | None = None
+        self.s_prev = -math.inf
+        self.n = 0
+        self.last_cmd: Command | None = None
+        self.last_gesture: str | None = None
+        self.ended_by = EndReason.END
+        self.error: str | None = None
+        self.halt: dict[str, float | None] | None = None
+        self.wall_last: float | None = None
+
+    # -- one sample ------------------------------------------------------------------------------
+    def session_time(self, t: float) -> float:
+        """The sample's session time; checks the clock."""
+        if self.t_first is None:
+            self.t_first = float(t)
+        s = float(t) - self.t_first
+        if not math.isfinite(s) or s < self.s_prev:
+            raise SessionError(
+                f"glove sample {self.n}: time {t!r} s is before the previous sample's "
+                f"{self.s_prev + self.t_first!r} s; expected a non-decreasing sample clock"
+            )
+        return s
+
+    def trip_tick_s(self) -> float:
+        """The start of the first tick the watchdog stops (timeout after the last sample)."""
+        dt = self.loop.control_period_s
+        return math.ceil((self.s_prev + self.timeout_s - TIME_EPS_S) / dt) * dt
+
+    def take(self, sample: GloveSample, s: float) -> None:
+        """Spot ``sample`` (at session time ``s``), hand its command over, count it."""
+        ses, loop = self.session, self.loop
+        self.s_prev = s
+        loop.run_until(s)
+        spot = ses.spotter.push(sample)
+        cmd = ses.command_map.lookup(spot.gesture, sample.button)
+        rec = ses.recorder
+        if rec is not None:
+            rec.log_glove(s, self.n, sample.angles, sample.button)
+            rec.log_spot(s, spot, net1_names=self.net1_names, net2_names=self.net2_names)
+        loop.command(cmd, s)
+        label = cmd.label
+        self.cmd_samples[label] = self.cmd_samples.get(label, 0) + 1
+        if cmd is not self.last_cmd:
+            self.cmd_runs[label] = self.cmd_runs.get(label, 0) + 1
+        if spot.gesture != self.last_gesture or self.n == 0:
+            self.spots.append((s, spot.gesture))
+            self.last_gesture = spot.gesture
+        self.last_cmd = cmd
+        self.n += 1
+        if self.progress is not None:
+            self.progress(self.n, self.total)
+
+    def finish(self) -> None:
+        """The source ended: run the tail after the last sample."""
+        end_s = self.s_prev + self.session.config.tail_s if self.n else 0.0
+        if self.duration_s is not None:
+            end_s = min(end_s, self.duration_s)
+        self.loop.run_until(end_s)
+
+    def stop(self, why: JogStatus, *, wall_s: float | None = None) -> None:
+        """A fault stop now; records its figures against the last sample."""
+        loop = self.loop
+        fault_s = loop.s
+        loop.fault_stop(why, max_s=self.session.config.max_stop_s)
+        if self.n:
+            self.halt = halt_figures(loop.trace(), self.s_prev, fault_s)
+            self.halt["wall_latency_s"] = (
+                None if wall_s is None or self.wall_last is None else wall_s - self.wall_last
+            )
+
+    # -- a replay or simulated source: the sample clock alone -------------------------------------
+    def replay(self) -> None:
+        it = iter(self.session.source)
+        while True:
+            try:
+                sample = next(it)
+            except StopIteration:
+                break
+            except KeyboardInterrupt:
+                raise
+            except Exception as exc:  # noqa: BLE001 - any source failure stops the arm
+                self.lost(exc)
+                return
+            s = self.session_time(sample.t)
+            if self.duration_s is not None and s >= self.duration_s - TIME_EPS_S:
+                if self.n and self.trip_tick_s() < self.duration_s - TIME_EPS_S:
+                    self.timed_out(s)
+                    return
+                self.ended_by = EndReason.DURATION
+                self.loop.run_until(self.duration_s)
+                return
+            if self.n and self.trip_tick_s() < s - TIME_EPS_S:
+                self.timed_out(s)
+                return
+            self.take(sample, s)
+        self.finish()
+
+    def timed_out(self, s_next: float | None, *, wall_s: float | None = None) -> None:
+        """The watchdog: no sample since ``s_prev``; stop at the tick it trips on."""
+        self.loop.run_until(self.trip_tick_s())
+        gap = "" if s_next is None else f" (the next came {s_next - self.s_prev:.3f} s after it)"
+        self.error = (
+            f"no glove sample for {self.timeout_s:g} s after sample {self.n - 1} "
+            f"at {self.s_prev:.3f} s{gap}"
+        )
+        log.warning("watchdog: %s; stopping the arm", self.error)
+        self.ended_by = EndReason.GLOVE_TIMEOUT
+        self.stop(JogStatus.GLOVE_TIMEOUT, wall_s=wall_s)
+
+    def lost(self, exc: BaseException, *, wall_s: float | None = None) -> None:
+        self.error = str(exc) or type(exc).__name__
+        log.warning("glove lost after %d samples: %s; stopping the arm", self.n, self.error)
+        self.ended_by = EndReason.GLOVE_LOST
+        self.stop(JogStatus.GLOVE_LOST, wall_s=wall_s)
+
+    # -- a live source: the wall clock paces the ticks between samples -----------------------------
+    def live(self) -> None:
+        feed = GloveFeed(self.session.source)
+        loop = self.loop
+        while True:
+            if self.wall_last is None:
+                due = None  # nothing moves before the first sample: wait for it
+            else:
+                # the next tick is due when the wall clock reaches its start, counted from the
+                # last sample's arrival
+                due = self.wall_last + (loop.s - self.s_prev)
+            item = feed.get(None if due is None else due - time.monotonic())
+            if item is None:  # the next tick is due and no sample came
+                if self.duration_s is not None and loop.s >= self.duration_s - TIME_EPS_S:
+                    self.ended_by = EndReason.DURATION
+                    return
+                if loop.s >= self.trip_tick_s() - TIME_EPS_S:
+                    self.timed_out(None, wall_s=time.monotonic())
+                    err = feed.pending_error(0.0)
+                    if err is not None:
+                        self.error = f"{self.error}; then the glove reported: {err}"
+                    return
+                loop.tick()
+                continue
+            value = item.value
+            if value is FeedEnd.END:
+                self.finish()
+                return
+            if isinstance(value, KeyboardInterrupt):
+                raise value
+            if isinstance(value, BaseException):
+                self.lost(value, wall_s=item.wall_s)
+                return
+            assert isinstance(value, GloveSample)
+            s = self.session_time(value.t)
+            if self.duration_s is not None and s >= self.duration_s - TIME_EPS_S:
+                self.ended_by = EndReason.DURATION
+                loop.run_until(self.duration_s)
+                return
+            if self.n and self.trip_tick_s() < s - TIME_EPS_S and loop.s < self.trip_tick_s():
+                # the sample clock says a gap, though the wall clock did not notice (a backlog)
+                self.timed_out(s, wall_s=item.wall_s)
+                return
+            self.wall_last = item.wall_s
+            self.take(value, s)
+
+    # -- the result --------------------------------------------------------------------------------
+    def result(self) -> SessionResult:
+        ses, loop = self.session, self.loop
         trace = loop.trace()
         status_ticks: dict[str, int] = {}
         for st in trace.status:
             status_ticks[st.name] = status_ticks.get(st.name, 0) + 1
-        p_end, q_end = self.cell.tcp_pose()
-        boxes = {name: (p.tolist(), q.tolist()) for name, (p, q) in self.cell.box_poses().items()}
+        p_end, q_end = ses.cell.tcp_pose()
+        boxes = {name: (p.tolist(), q.tolist()) for name, (p, q) in ses.cell.box_poses().items()}
         return SessionResult(
-            samples=n,
+            samples=self.n,
             ticks=loop.ticks,
             sim_s=loop.s,
-            wall_s=time.perf_counter() - wall0,
-            command_samples=cmd_samples,
-            command_runs=cmd_runs,
+            wall_s=time.perf_counter() - self.wall0,
+            command_samples=self.cmd_samples,
+            command_runs=self.cmd_runs,
             statuses_seen=list(status_ticks),
             status_ticks=status_ticks,
-            spots=spots,
+            spots=self.spots,
             final_tcp_pos_m=p_end.tolist(),
             final_tcp_quat_wxyz=q_end.tolist(),
             boxes=boxes,
-            attached=self.cell.attached(),
-            interrupted=interrupted,
+            attached=ses.cell.attached(),
+            interrupted=self.ended_by is EndReason.INTERRUPTED,
+            ended_by=self.ended_by.value,
+            error=self.error,
+            halt=self.halt,
             tick_t_s=trace.t_s,
             tcp_pos_m=trace.tcp_pos_m,
             tcp_quat_wxyz=trace.tcp_quat_wxyz,

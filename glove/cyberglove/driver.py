@@ -79,10 +79,14 @@ class CyberGloveII(GloveSource):
         baudrate: link speed (the CyberGlove II default, 115200).
 
     Attributes:
+        live: True: a consumer that must not block on it reads it on a thread, paced by the wall
+            clock (a replay or simulated source has no such attribute, or False).
         last_raw: (22,) uint8 raw bytes of the sample most recently returned.
         last_status: its status byte.
         samples_read: samples returned so far.
     """
+
+    live = True
 
     def __init__(
         self,

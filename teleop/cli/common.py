@@ -7,6 +7,7 @@ import contextlib
 import json
 import math
 import os
+import signal
 import sys
 import time
 from collections.abc import Iterator
@@ -123,6 +124,30 @@ def json_stdout(args: argparse.Namespace) -> Iterator[None]:
     args.json = replace(target, stream=sys.stdout)
     with contextlib.redirect_stdout(sys.stderr):
         yield
+
+
+@contextlib.contextmanager
+def sigterm_as_interrupt() -> Iterator[list[str]]:
+    """While the block runs, SIGTERM ends it as Ctrl-C does (a KeyboardInterrupt).
+
+    Yields a list that holds ``"SIGTERM"`` once one came, so a summary can say which signal ended
+    the work. Outside the main thread (no signal handlers there) it changes nothing.
+    """
+    got: list[str] = []
+
+    def handler(signum: int, frame: object) -> None:
+        got.append("SIGTERM")
+        raise KeyboardInterrupt
+
+    try:
+        old = signal.signal(signal.SIGTERM, handler)
+    except ValueError:  # not the main thread
+        yield got
+        return
+    try:
+        yield got
+    finally:
+        signal.signal(signal.SIGTERM, old)
 
 
 def _finite(obj):

@@ -13,7 +13,7 @@ HELP = "read a CyberGlove II over a serial port into a recording (.npz)"
 DESCRIPTION = (
     "Record a CyberGlove II stream (115200 baud) into a .npz recording with the raw bytes, the "
     "calibrated angles, the button and the drop counters. Stops after --duration seconds of glove "
-    "time or --samples samples, or on Ctrl-C (which keeps everything recorded). The recording is "
+    "time or --samples samples, on Ctrl-C or SIGTERM (both keep all recorded). The recording is "
     "flushed to OUT.npz.partial/ every --chunk samples, so even a killed process loses at most one "
     "chunk (recover with `glove-teleop info OUT.npz.partial --recover OUT.npz`). If the glove "
     "stops or fails mid-stream the samples so far are saved and the exit status is 1."
@@ -121,18 +121,20 @@ def run(args: argparse.Namespace) -> int:
         raise
     try:
         try:
-            for sample in glove:
-                writer.append(sample, raw=glove.last_raw)
-                end_t = sample.t + glove.period_s
-                writer.set_dropped(glove.dropped_bytes, glove.dropped_records)
-                progress.update(note=f"t={sample.t:.2f} s dropped {glove.dropped_bytes} B")
-                if args.duration is not None and end_t >= args.duration - 1e-9:
-                    stopped_by = "duration"
-                    break
-            else:
-                stopped_by = "samples" if args.samples else "end"
-        except KeyboardInterrupt:
-            stopped_by = "interrupt"
+            with common.sigterm_as_interrupt() as signals:
+                try:
+                    for sample in glove:
+                        writer.append(sample, raw=glove.last_raw)
+                        end_t = sample.t + glove.period_s
+                        writer.set_dropped(glove.dropped_bytes, glove.dropped_records)
+                        progress.update(note=f"t={sample.t:.2f} s dropped {glove.dropped_bytes} B")
+                        if args.duration is not None and end_t >= args.duration - 1e-9:
+                            stopped_by = "duration"
+                            break
+                    else:
+                        stopped_by = "samples" if args.samples else "end"
+                except KeyboardInterrupt:
+                    stopped_by = "sigterm" if signals else "interrupt"
         except GloveError as exc:
             failure = exc
             stopped_by = "error"
@@ -165,6 +167,7 @@ def run(args: argparse.Namespace) -> int:
         f"dropped {glove.dropped_bytes} bytes, "
         f"{glove.dropped_records} records"
         + ("; stopped by Ctrl-C" if stopped_by == "interrupt" else "")
+        + ("; stopped by SIGTERM" if stopped_by == "sigterm" else "")
     )
     if failure is not None:
         raise TaskFailed(f"{failure}; kept the {n} samples recorded so far in {out}")

@@ -6,9 +6,13 @@ import argparse
 import math
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from teleop.cli import common
 from teleop.cli.common import TaskFailed, UsageError
+
+if TYPE_CHECKING:  # pragma: no cover
+    from teleop.session import SessionResult
 
 HELP = (
     "the full pipeline: glove (sim, replay:FILE or serial:PORT) → spotter → commands → arm, "
@@ -173,7 +177,7 @@ def run(args: argparse.Namespace) -> int:
     if args.rrd is not None and not args.rrd.parent.is_dir():
         raise UsageError(f"--rrd {args.rrd}: folder {args.rrd.parent} does not exist")
 
-    from glove.errors import SerialGloveError
+    from glove.errors import GloveError
     from spotting.spotter import Spotter
     from teleop.commands.command_map import CommandMap
 
@@ -184,48 +188,70 @@ def run(args: argparse.Namespace) -> int:
         else CommandMap.paper()
     )
     cmap.check_gestures(spotter.gesture_classes)  # names the missing gestures → exit 2
-    source = _open_source(args)
-    try:
-        from teleop.control.config import JogConfig
-        from teleop.control.controller import JogController
-        from teleop.recording import Recorder
-        from teleop.session import Session
-        from teleop.sim.cell import Cell
+    with common.sigterm_as_interrupt() as signals:
+        source = _open_source(args)
+        try:
+            from teleop.control.config import JogConfig
+            from teleop.control.controller import JogController
+            from teleop.recording import Recorder
+            from teleop.session import EndReason, Session
+            from teleop.sim.cell import Cell
 
-        cell = Cell()
-        config = JogConfig() if args.mode is None else JogConfig(mode=args.mode)
-        controller = JogController(cell, config)
-        progress = common.Progress("run", quiet=args.quiet)
-        with Recorder(args.rrd) as rec:
+            cell = Cell()
+            config = JogConfig() if args.mode is None else JogConfig(mode=args.mode)
+            controller = JogController(cell, config)
+            progress = common.Progress("run", quiet=args.quiet)
+            rec = Recorder(args.rrd)
             session = Session(
                 source, spotter, cmap, controller, cell, recorder=rec if args.rrd else None
             )
+            failure: BaseException | None = None
             try:
                 result = session.run(
                     args.duration, progress=lambda n, total: _tick(progress, total)
                 )
-            except SerialGloveError as exc:
-                if progress.n == 0:
+            except BaseException as exc:  # every ending writes its outputs: see below
+                failure = exc
+                if session.result is None:
                     raise
-                raise TaskFailed(f"{exc}; the session stopped after {progress.n} samples") from None
-        progress.done()
-    finally:
-        source.close()
+                result = session.result
+            finally:
+                # the recording is kept on every ending, a failure included (its rows are evidence)
+                rec.close()
+                progress.done(_result_note(session.result))
+        finally:
+            source.close()
     doc = result.to_json_dict()
+    if signals and result.ended_by == EndReason.INTERRUPTED.value:
+        doc["ended_by"] = "sigterm"
     doc["glove"] = args.glove
     doc["model"] = str(args.model)
     doc["mode"] = config.mode.value
     doc["command_map"] = cmap.name
     if args.json is not None:
         common.write_json(args.json, doc)
+    if failure is not None:
+        raise failure
     pos = ", ".join(f"{x:.4f}" for x in result.final_tcp_pos_m)
     runs = ", ".join(f"{c} {k}" for c, k in result.command_runs.items() if c != "NONE") or "none"
     print(
         f"run: {result.samples} samples, {result.sim_s:.2f} s simulated, "
         f"{result.wall_s:.2f} s wall; "
         f"commands {runs}; final TCP ({pos}) m, attached {result.attached}, "
-        f"statuses {', '.join(result.statuses_seen) or 'none'}"
+        f"statuses {', '.join(result.statuses_seen) or 'none'}; ended by {doc['ended_by']}"
         + (" (interrupted)" if result.interrupted else ""),
         file=sys.stdout,
     )
+    if result.ended_by in (EndReason.GLOVE_LOST.value, EndReason.GLOVE_TIMEOUT.value):
+        if result.samples == 0 and result.ended_by == EndReason.GLOVE_LOST.value:
+            raise GloveError(result.error)  # nothing ran: bad input (exit 2)
+        raise TaskFailed(
+            f"{result.error}; the arm was braked to a stop and the session stopped after "
+            f"{result.samples} samples"
+        )
     return 0
+
+
+def _result_note(result: SessionResult | None) -> str:
+    """The progress line's last words: how the session ended."""
+    return "" if result is None else f"ended by {result.ended_by}"

@@ -34,7 +34,7 @@ from numpy.typing import ArrayLike, NDArray
 from teleop.commands.command import Command
 from teleop.control.config import JogConfig, JogMode
 from teleop.control.safety import SafetyScaling
-from teleop.control.status import JogStatus, most_severe
+from teleop.control.status import FAULTS, JogStatus, most_severe
 from teleop.errors import TeleopError
 from teleop.frames import matrix_to_quat, matrix_to_rotvec, rotvec_to_matrix
 from teleop.protocols import RobotCell
@@ -143,6 +143,7 @@ class JogController:
         self._last_command: Command | None = None
         self._pending: set[JogStatus] = set()
         self._timed_out = False
+        self.fault: JogStatus | None = None
         self.status = JogStatus.OK
         self.flags: frozenset[JogStatus] = frozenset()
         self.last_suction: SuctionResult | None = None
@@ -163,6 +164,37 @@ class JogController:
         return p, matrix_to_quat(r)
 
     # -- commands ----------------------------------------------------------------------------------
+    def fault_stop(self, why: JogStatus) -> None:
+        """Stop on the path now, as hard as the servos brake, and stay stopped.
+
+        The joint targets become the arm's measured joint angles — a point the arm has already
+        passed on its path, 30 ms of servo lag behind the commanded one — and the twist drops to
+        zero, so the servos brake the arm at once (a jog at 0.10 m/s stops within about 1 mm and
+        50 ms) instead of following the 0.5 s ramp of a normal STOP. The fault (one of
+        :data:`~teleop.control.status.FAULTS`) is latched: it is the status of every later tick
+        and every later command is ignored, until :meth:`reset`.
+
+        Raises:
+            TeleopError: ``why`` is not a fault status.
+        """
+        if why not in FAULTS:
+            raise TeleopError(
+                f"JogController.fault_stop: expected one of "
+                f"{sorted(s.name for s in FAULTS)}, got {why!r}"
+            )
+        if self.fault is None:
+            log.warning("fault stop: %s", why.name)
+            self.fault = why
+            q = np.asarray(self.cell.arm_q(), dtype=np.float64).copy()
+            if q.shape == (6,) and np.all(np.isfinite(q)):
+                self.q = q
+                self.cond = self.arm.condition_number(q)
+            self.p_target, self.r_target = self.arm.fk(self.q)
+            self.v = np.zeros(3)
+            self.w = np.zeros(3)
+        self.motion = Motion.IDLE
+        self.jog_command = None
+
     def command(self, cmd: Command, t_s: float) -> None:
         """A command arrives at time ``t_s`` (the controller's clock).
 
@@ -171,6 +203,8 @@ class JogController:
         """
         if not isinstance(cmd, Command):
             raise TeleopError(f"JogController.command: expected a Command, got {cmd!r}")
+        if self.fault is not None:
+            return  # a fault stop is latched until reset()
         if cmd is Command.NONE:
             # nothing spotted: not an arrival (hold-to-jog times out), latched motion continues
             return
@@ -299,6 +333,8 @@ class JogController:
             # a stale command (between one glove period and the timeout) may not speed the motion up
             v_des = _cap_norm(v_des, float(np.linalg.norm(self.v)))
             w_des = _cap_norm(w_des, float(np.linalg.norm(self.w)))
+        if self.fault is not None:
+            flags.add(self.fault)
         self.v = _ramp(self.v, v_des, cfg.linear_accel_mps2 * dt_s)
         self.w = _ramp(self.w, w_des, cfg.angular_accel_rps2 * dt_s)
         self.v, hit = self.safety.fence_brake(self.v, self.p_target)

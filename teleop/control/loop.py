@@ -25,13 +25,24 @@ from teleop.control.status import JogStatus
 from teleop.errors import ControlError
 from teleop.protocols import Controller, RobotCell, TickRecorder
 
-__all__ = ["CONTROL_PERIOD_S", "TIME_EPS_S", "ControlLoop", "TickListener", "TickState", "Trace"]
+__all__ = [
+    "CONTROL_PERIOD_S",
+    "STILL_SPEED_MPS",
+    "TIME_EPS_S",
+    "ControlLoop",
+    "TickListener",
+    "TickState",
+    "Trace",
+]
 
 CONTROL_PERIOD_S = 0.01
 """IK / control tick (100 Hz, DESIGN §4)."""
 
 TIME_EPS_S = 1e-9
 """Times closer than this are the same time (tick starts and arrivals are sums of periods)."""
+
+STILL_SPEED_MPS = 1e-3
+"""A TCP slower than this counts as standing still (the end of a fault stop)."""
 
 
 @dataclass(frozen=True)
@@ -175,6 +186,23 @@ class ControlLoop:
             if self.recorder is not None:
                 self.recorder.log_command(s, cmd)
             self._command = cmd
+
+    def fault_stop(self, why: JogStatus, *, max_s: float = 0.5) -> int:
+        """Fault stop: the controller brakes on its path; tick until the TCP stands still.
+
+        Ticks until the controller commands no motion and the measured TCP speed is below
+        :data:`STILL_SPEED_MPS` (the servos have caught up), at most ``max_s`` of session time;
+        how many ticks ran. Nothing is waited for on the wall clock.
+        """
+        self.controller.fault_stop(why)
+        n_max = max(1, math.ceil(max_s / self.control_period_s - TIME_EPS_S))
+        done = 0
+        while done < n_max:
+            if not self.controller.moving and self.cell.tcp_speed_mps() < STILL_SPEED_MPS:
+                break
+            self.tick()
+            done += 1
+        return done
 
     def run_until(self, s_end: float) -> int:
         """Run every tick that starts before ``s_end``; how many ran."""

@@ -5,7 +5,7 @@ from __future__ import annotations
 import enum
 from collections.abc import Set
 
-__all__ = ["SEVERITY", "JogStatus", "most_severe"]
+__all__ = ["FAULTS", "SEVERITY", "JogStatus", "most_severe"]
 
 
 class JogStatus(enum.Enum):
@@ -19,18 +19,38 @@ class JogStatus(enum.Enum):
     FENCE = "FENCE"
     TIMEOUT = "TIMEOUT"
     NOTHING_TO_GRIP = "NOTHING_TO_GRIP"
+    BOX = "BOX"
+    """Slowing or stopped before pressing a box that is not held (the box is named by the
+    controller's ``obstacle_box``)."""
+    GLOVE_TIMEOUT = "GLOVE_TIMEOUT"
+    """Fault stop: no glove sample arrived within the session's command timeout."""
+    GLOVE_LOST = "GLOVE_LOST"
+    """Fault stop: the glove source raised (cable pulled, glove unplugged, an error reply)."""
+    INTERRUPTED = "INTERRUPTED"
+    """Fault stop: the session was interrupted (Ctrl-C, SIGTERM) or failed."""
 
 
 SEVERITY: tuple[JogStatus, ...] = (
+    JogStatus.GLOVE_LOST,
+    JogStatus.GLOVE_TIMEOUT,
+    JogStatus.INTERRUPTED,
     JogStatus.HALT_SINGULARITY,
     JogStatus.JOINT_BOUND,
     JogStatus.COLLISION,
+    JogStatus.BOX,
     JogStatus.FENCE,
     JogStatus.DECELERATE_SINGULARITY,
     JogStatus.NOTHING_TO_GRIP,
     JogStatus.TIMEOUT,
 )
 """Every status but OK, most severe first: a tick that raised several reports the first."""
+
+
+FAULTS: frozenset[JogStatus] = frozenset(
+    {JogStatus.GLOVE_LOST, JogStatus.GLOVE_TIMEOUT, JogStatus.INTERRUPTED}
+)
+"""The fault stops: latched by :meth:`~teleop.control.controller.JogController.fault_stop`, braked
+at the fault deceleration, and every later command ignored."""
 
 
 def most_severe(flags: Set[JogStatus]) -> JogStatus:

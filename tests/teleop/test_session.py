@@ -86,6 +86,11 @@ class LogController:
         self.t += dt
         return np.zeros(6)
 
+    moving = False
+
+    def fault_stop(self, why):
+        self.calls.append(("fault", why))
+
 
 class FakeCell:
     physics_dt_s = 0.002

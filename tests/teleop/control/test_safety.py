@@ -7,7 +7,7 @@ import pytest
 
 from teleop.control.config import JogConfig
 from teleop.control.safety import HALT_SCALE, SafetyScaling
-from teleop.control.status import SEVERITY, JogStatus, most_severe
+from teleop.control.status import FAULTS, SEVERITY, JogStatus, most_severe
 from teleop.sim.arm_model import ArmModel
 
 
@@ -63,5 +63,7 @@ def test_joint_brake_scales_a_joint_rushing_at_its_limit(safety):
 def test_the_most_severe_status_wins():
     assert most_severe(set()) is JogStatus.OK
     assert most_severe({JogStatus.TIMEOUT, JogStatus.FENCE}) is JogStatus.FENCE
-    assert most_severe(set(SEVERITY)) is SEVERITY[0] is JogStatus.HALT_SINGULARITY
+    # a fault stop outranks every motion hazard; of those, a singularity halt is the worst
+    assert most_severe(set(SEVERITY)) is SEVERITY[0] is JogStatus.GLOVE_LOST
+    assert most_severe(set(SEVERITY) - FAULTS) is JogStatus.HALT_SINGULARITY
     assert JogStatus.OK not in SEVERITY and len(SEVERITY) == len(JogStatus) - 1
