@@ -197,16 +197,19 @@ def halt_figures(trace: Trace, last_sample_s: float, fault_s: float) -> dict[str
     """How a fault stop went, measured from the last sample (session time ``last_sample_s``).
 
     Returns:
-        ``last_sample_s``; ``fault_s``, the start of the first stopping tick; ``stop_s``, the end
-        of the first tick from which on the TCP stays within :data:`SETTLED_M` of where it comes
-        to rest; ``travel_m``, the TCP's largest distance after the last sample from where it was
-        at that sample (linearly interpolated between ticks); ``end_s``, the last tick's end.
+        ``last_sample_s``; ``fault_s``, the start of the first stopping tick; ``travel_m``, the
+        TCP's largest distance after the last sample from where it was at that sample (linearly
+        interpolated between ticks); ``stop_s``, the end of the tick at which it is that far (the
+        TCP moves no further from there; the servos then pull it back by up to 1 mm);
+        ``settle_s``, the end of the first tick from which on the TCP stays within
+        :data:`SETTLED_M` of where it comes to rest; ``end_s``, the last tick's end.
     """
     t, p = trace.t_s, trace.tcp_pos_m
     out: dict[str, float | None] = {
         "last_sample_s": last_sample_s,
         "fault_s": fault_s,
         "stop_s": None,
+        "settle_s": None,
         "travel_m": 0.0,
         "end_s": float(t[-1]) if len(t) else 0.0,
     }
@@ -218,10 +221,12 @@ def halt_figures(trace: Trace, last_sample_s: float, fault_s: float) -> dict[str
     else:
         f = (last_sample_s - t[k - 1]) / (t[k] - t[k - 1])
         p_ref = p[k - 1] + f * (p[k] - p[k - 1])
-    out["travel_m"] = float(np.max(np.linalg.norm(p[k:] - p_ref, axis=1)))
+    dist = np.linalg.norm(p[k:] - p_ref, axis=1)
+    out["travel_m"] = float(np.max(dist))
+    out["stop_s"] = float(t[k + int(np.argmax(dist))])
     away = np.linalg.norm(p[k:] - p[-1], axis=1) > SETTLED_M
     last_away = int(np.nonzero(away)[0][-1]) + 1 if np.any(away) else 0
-    out["stop_s"] = float(t[k + last_away]) if k + last_away < len(t) else None
+    out["settle_s"] = float(t[k + last_away]) if k + last_away < len(t) else None
     return out
 
 

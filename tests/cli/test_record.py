@@ -222,6 +222,43 @@ def test_ctrl_c_stops_cleanly_and_keeps_what_was_recorded(tmp_path, capsys):
     assert np.array_equal(rec.raw, raw[: len(rec)])
 
 
+def test_sigterm_stops_like_ctrl_c_and_keeps_what_was_recorded(tmp_path, capsys):
+    raw = default_raw(2000)
+    stop = threading.Event()
+
+    def terminate_once_streaming(emu):
+        while not stop.is_set() and emu.records_sent < 20:
+            time.sleep(0.005)
+        if not stop.is_set():
+            os.kill(os.getpid(), signal.SIGTERM)
+
+    before = signal.getsignal(signal.SIGTERM)
+    with CyberGloveEmulator(raw, realtime=True) as emu:
+        thread = threading.Thread(target=terminate_once_streaming, args=(emu,))
+        thread.start()
+        try:
+            rc = main(
+                [
+                    "record",
+                    "--port",
+                    emu.port,
+                    "--out",
+                    str(tmp_path / "t.npz"),
+                    "--json",
+                    str(tmp_path / "t.json"),
+                ]
+            )
+        finally:
+            stop.set()
+            thread.join()
+    assert signal.getsignal(signal.SIGTERM) == before  # the handler is put back
+    out = capsys.readouterr().out
+    assert rc == 0 and "stopped by SIGTERM" in out
+    rec = load_recording(tmp_path / "t.npz")
+    assert 5 <= len(rec) < 2000 and np.array_equal(rec.raw, raw[: len(rec)])
+    assert json.loads((tmp_path / "t.json").read_text())["stopped_by"] == "sigterm"
+
+
 def test_existing_output_is_refused_and_left_untouched(tmp_path, capsys):
     out = tmp_path / "keep.npz"
     out.write_bytes(b"precious")

@@ -4,6 +4,10 @@ errors."""
 from __future__ import annotations
 
 import json
+import os
+import signal
+import threading
+import time
 
 import numpy as np
 import pytest
@@ -156,10 +160,24 @@ def test_a_serial_glove_runs_at_its_pace_until_the_duration(files, capsys):
     assert capsys.readouterr().out.startswith("run: 67 samples, 1.00 s simulated")
 
 
-def test_a_serial_glove_lost_mid_session_fails_with_exit_1(files, capsys):
+def test_a_serial_glove_lost_mid_session_fails_with_exit_1_and_keeps_its_results(
+    files, tmp_path, capsys
+):
+    out, rrd = tmp_path / "lost.json", tmp_path / "lost.rrd"
     with CyberGloveEmulator(default_raw(300), silent_after=40) as emu:
         rc = main(
-            ["run", "--glove", f"serial:{emu.port}", "--model", str(files["model"]), "--quiet"]
+            [
+                "run",
+                "--glove",
+                f"serial:{emu.port}",
+                "--model",
+                str(files["model"]),
+                "--quiet",
+                "--json",
+                str(out),
+                "--rrd",
+                str(rrd),
+            ]
         )
     err = capsys.readouterr().err
     assert rc == 1 and err.count("\n") == 1
@@ -167,6 +185,45 @@ def test_a_serial_glove_lost_mid_session_fails_with_exit_1(files, capsys):
         err.startswith("glove-teleop run: failed:")
         and "the session stopped after 40 samples" in err
     )
+    doc = json.loads(out.read_text())
+    assert doc["ended_by"] in ("glove_timeout", "glove_lost") and doc["samples"] == 40
+    assert doc["error"] and doc["halt"]["travel_m"] <= 0.005
+    data = read_rrd(rrd)
+    assert len(data["glove/angles_deg"]["sample"]) == 40
+    statuses = data["teleop/status"]
+    assert statuses, "the stop's statuses are recorded"
+
+
+def test_sigterm_ends_a_serial_session_with_the_arm_stopped_and_every_output_written(
+    files, tmp_path, capsys
+):
+    out, rrd = tmp_path / "term.json", tmp_path / "term.rrd"
+    stop = threading.Event()
+
+    def terminate_once_streaming(emu):
+        while not stop.is_set() and emu.records_sent < 30:
+            time.sleep(0.005)
+        stop.wait(2.0)  # the session is running by then (the cell and the IK are built)
+        if not stop.is_set():
+            os.kill(os.getpid(), signal.SIGTERM)
+
+    # not paced: under load a paced emulator's samples can come late enough to trip the 25 ms
+    # watchdog first (see docs/safety.md)
+    with CyberGloveEmulator(default_raw(1000), loop=True) as emu:
+        thread = threading.Thread(target=terminate_once_streaming, args=(emu,))
+        thread.start()
+        try:
+            rc = main(
+                ["run", "--glove", f"serial:{emu.port}", "--model", str(files["model"])]
+                + ["--quiet", "--json", str(out), "--rrd", str(rrd)]
+            )
+        finally:
+            stop.set()
+            thread.join()
+    assert rc == 0, capsys.readouterr().err
+    doc = json.loads(out.read_text())
+    assert doc["ended_by"] == "sigterm" and doc["interrupted"] and doc["samples"] >= 25
+    assert len(read_rrd(rrd)["glove/angles_deg"]["sample"]) == doc["samples"]
 
 
 def test_a_missing_model_exits_2(files, tmp_path, capsys):

@@ -1,0 +1,171 @@
+"""The session's watchdog and fault stops: a gap, a failing source, Ctrl-C, a silent live glove."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pytest
+
+from glove.layout import N_SENSORS, SAMPLE_PERIOD_S
+from glove.sample import GloveSample
+from glove.source import GloveSource
+from spotting.spot import Spot
+from teleop.commands.command_map import CommandMap
+from teleop.control.controller import JogController
+from teleop.control.status import JogStatus
+from teleop.session import COMMAND_TIMEOUT_S, EndReason, Session, SessionConfig
+from teleop.sim.cell import Cell
+
+HOLD_S = 0.9  # long enough to reach the 0.10 m/s jog speed (0.5 s ramp)
+
+
+class Samples(GloveSource):
+    """Samples at the given times; optionally a fault after the last: sleep, then raise."""
+
+    def __init__(self, times, *, then_sleep_s=0.0, then_raise=None):
+        super().__init__()
+        self.times = list(times)
+        self.then_sleep_s = then_sleep_s
+        self.then_raise = then_raise
+        self._i = 0
+
+    def _next_sample(self):
+        if self._i >= len(self.times):
+            time.sleep(self.then_sleep_s)
+            if self.then_raise is not None:
+                raise self.then_raise
+            raise StopIteration
+        self._i += 1
+        return GloveSample(self.times[self._i - 1], np.zeros(N_SENSORS), True)
+
+
+class Jog:
+    """Spots G2 on every sample (with the button: X+ in Table I)."""
+
+    gesture_classes = ("G2",)
+    nongesture_classes = ()
+
+    def reset(self):
+        pass
+
+    def push(self, sample):
+        return Spot(sample.t, "G2", False, "G2", np.zeros(1))
+
+
+def _held(n=60):
+    """Sample times of a jog held ``n`` samples (60: 0.9 s)."""
+    return [i * SAMPLE_PERIOD_S for i in range(n)]
+
+
+def _session(source, **config):
+    cell = Cell()
+    ctrl = JogController(cell)
+    return Session(source, Jog(), CommandMap.paper(), ctrl, cell, config=SessionConfig(**config))
+
+
+def _assert_halt_within_targets(result):
+    h = result.halt
+    assert h is not None
+    assert h["fault_s"] - h["last_sample_s"] <= 0.030 + 1e-9  # no new motion after 30 ms
+    assert h["stop_s"] - h["last_sample_s"] <= 0.100 + 1e-9  # the TCP goes no further
+    assert h["travel_m"] <= 0.005
+    assert h["settle_s"] - h["last_sample_s"] <= 0.150  # within 0.2 mm of rest (servo rebound)
+
+
+def test_a_replay_gap_of_1e7_s_stops_the_arm_at_once_and_never_runs_the_gap():
+    times = _held() + [_held()[-1] + 1e7]
+    t0 = time.perf_counter()
+    result = _session(Samples(times)).run()
+    assert time.perf_counter() - t0 < 30
+    assert result.ended_by == EndReason.GLOVE_TIMEOUT.value
+    assert result.samples == len(times) - 1 and result.sim_s < HOLD_S + 0.6
+    assert "no glove sample for 0.025 s after sample 59" in result.error
+    assert "GLOVE_TIMEOUT" in result.statuses_seen
+    _assert_halt_within_targets(result)
+
+
+def test_the_watchdog_trips_on_the_first_tick_25_ms_after_the_last_sample():
+    # last sample at 0.870 s: the trip tick would start at 0.90 s, when one lost record's
+    # successor arrives, so it does not trip; after 0.885 s the trip tick starts at 0.91 s, before
+    # the successor at 0.915 s: one lost record trips it in this phase of the tick grid
+    times = _held(59)
+    one_lost = times + [times[-1] + 2 * SAMPLE_PERIOD_S]
+    assert _session(Samples(one_lost)).run().ended_by == EndReason.END.value
+    times = _held(60)
+    one_lost = times + [times[-1] + 2 * SAMPLE_PERIOD_S]
+    result = _session(Samples(one_lost)).run()
+    assert result.ended_by == EndReason.GLOVE_TIMEOUT.value
+    assert result.halt["fault_s"] == pytest.approx(0.91)
+
+
+def test_a_source_that_raises_stops_the_arm_and_the_session_ends_with_its_message():
+    result = _session(Samples(_held(), then_raise=OSError("cable pulled"))).run()
+    assert result.ended_by == EndReason.GLOVE_LOST.value and result.error == "cable pulled"
+    assert result.status_ticks["GLOVE_LOST"] >= 1
+    _assert_halt_within_targets(result)
+
+
+def test_ctrl_c_brakes_the_arm_before_the_session_ends():
+    result = _session(Samples(_held(), then_raise=KeyboardInterrupt())).run()
+    assert result.interrupted and result.ended_by == "interrupted"
+    assert result.statuses_seen[-1] == "INTERRUPTED"
+    assert result.halt["travel_m"] <= 0.005
+
+
+def test_a_silent_live_glove_trips_the_watchdog_on_the_wall_clock():
+    """The loop keeps ticking while the source blocks: the stop comes 25 ms after the last sample,
+    long before the source's own 0.5 s."""
+    times = _held()
+
+    class Paced(Samples):
+        t_start = None
+
+        def _next_sample(self):  # one sample per 15 ms of wall time, then silence
+            if self.t_start is None:
+                self.t_start = time.monotonic()
+            if self._i < len(self.times):
+                time.sleep(max(0.0, self.t_start + self.times[self._i] - time.monotonic()))
+            return super()._next_sample()
+
+    src = Paced(times, then_sleep_s=0.5, then_raise=OSError("too late"))
+    t0 = time.monotonic()
+    result = _session(src, live=True).run()
+    assert time.monotonic() - t0 < HOLD_S + 0.45  # ended before the source's error
+    assert result.ended_by == EndReason.GLOVE_TIMEOUT.value
+    assert result.samples == len(times)
+    assert COMMAND_TIMEOUT_S - 0.002 <= result.halt["wall_latency_s"] < 0.1
+    _assert_halt_within_targets(result)
+
+
+def test_an_exception_in_a_stage_propagates_after_the_stop_with_the_result_kept():
+    class Broken(Jog):
+        n = 0
+
+        def push(self, sample):
+            self.n += 1
+            if self.n == 30:
+                raise RuntimeError("spotter bug")
+            return super().push(sample)
+
+    cell = Cell()
+    session = Session(Samples(_held()), Broken(), CommandMap.paper(), JogController(cell), cell)
+    with pytest.raises(RuntimeError, match="spotter bug"):
+        session.run()
+    assert session.result is not None and session.result.ended_by == "error"
+    assert session.result.error == "RuntimeError: spotter bug" and session.result.samples == 29
+    assert session.result.statuses_seen[-1] == JogStatus.INTERRUPTED.name
+
+
+def test_commands_after_a_fault_stop_are_ignored():
+    cell = Cell()
+    ctrl = JogController(cell)
+    ctrl.fault_stop(JogStatus.GLOVE_LOST)
+    from teleop.commands.command import Command
+
+    ctrl.command(Command.X_PLUS, 0.0)
+    for _ in range(20):
+        ctrl.step(0.01)
+    assert not ctrl.moving and ctrl.status is JogStatus.GLOVE_LOST
+    with pytest.raises(Exception, match="fault_stop: expected one of"):
+        ctrl.fault_stop(JogStatus.FENCE)
