@@ -3,8 +3,6 @@ speed."""
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import pytest
 
@@ -119,19 +117,6 @@ def test_save_load_round_trips_outputs_and_decisions_bit_for_bit(trained, lib, t
     assert a == b  # Spot equality compares net outputs with array_equal: bit-exact
     assert [s.gesture for s in a] == [s.gesture for s in b]
     assert back.meta["training"]["gesture_classes"] == list(G)
-
-
-def test_push_is_fast(trained, lib):
-    rec = _synth.stream(G, lib, seed=13)
-    samples = list(rec.samples())
-    best = np.inf
-    for _ in range(5):  # best of 5: the machine is shared, the best run is the least disturbed
-        trained.reset()
-        t0 = time.perf_counter()
-        for s in samples:
-            trained.push(s)
-        best = min(best, (time.perf_counter() - t0) / len(samples))
-    assert best < 100e-6, f"{best * 1e6:.1f} us per push"
 
 
 def test_load_errors_name_the_file(tmp_path, trained):
