@@ -23,3 +23,21 @@ def small_spotter_files(tmp_path_factory) -> dict[str, Path]:
         main(["train", "--data", str(train), "--out", str(model), "--epochs", "20", "--quiet"]) == 0
     )
     return {"train": train, "test": test, "model": model, "dir": d}
+
+
+ENROLL_GESTURES = ("G1", "G2", "G3")
+
+
+@pytest.fixture(scope="session")
+def small_population_files(tmp_path_factory) -> tuple[Path, Path, Path]:
+    """A population spotter of two simulated users on G1-G3 (100 epochs, no net 2) and a third
+    user's demonstrations: the cheapest real inputs of ``enroll``. (folder, model, data)."""
+    from spotting.config import SpotterConfig
+    from spotting.training.population import simulate_population, train_population
+
+    d = tmp_path_factory.mktemp("enroll")
+    sessions = simulate_population(ENROLL_GESTURES, n_users=3, demos=2, seed=9)
+    cfg = SpotterConfig.ours(n_lag=3).replace(epochs=100, nongestures="none")
+    model = train_population(sessions[:2], cfg, ENROLL_GESTURES).save(d / "population.npz")
+    data = sessions[2].save(d / "new_user.npz")
+    return d, model, data

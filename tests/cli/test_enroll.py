@@ -6,22 +6,16 @@ import json
 
 import pytest
 
-from spotting.config import SpotterConfig
 from spotting.spotter import Spotter
-from spotting.training.population import simulate_population, train_population
 from teleop.cli.main import main
+from tests.conftest import ENROLL_GESTURES
 
-GESTURES = ("G1", "G2", "G3")
+GESTURES = ENROLL_GESTURES
 
 
 @pytest.fixture(scope="module")
-def files(tmp_path_factory):
-    d = tmp_path_factory.mktemp("enroll")
-    sessions = simulate_population(GESTURES, n_users=3, demos=2, seed=9)
-    cfg = SpotterConfig.ours(n_lag=3).replace(epochs=100, nongestures="none")
-    model = train_population(sessions[:2], cfg, GESTURES).save(d / "population.npz")
-    data = sessions[2].save(d / "new_user.npz")
-    return d, model, data
+def files(small_population_files):
+    return small_population_files
 
 
 def test_enroll_writes_an_adapted_model_and_a_json_summary(files, capsys):

@@ -22,12 +22,23 @@ def files(small_spotter_files):
     return small_spotter_files
 
 
-def _argv(name, files, tmp_path):
+def _argv(name, files, tmp_path, population=None):
     """The command line of subcommand ``name`` without ``--json -``, and a word of its report."""
     model, test = str(files["model"]), str(files["test"])
     return {
         "demo": (["--out", str(tmp_path / "demo"), "--task", "poses", "--quiet"], "demo poses"),
         "simulate": (["--out", str(tmp_path / "s.npz"), "--reps", "1"], "wrote "),
+        "enroll": (
+            [
+                "--model",
+                str(population[1]),
+                "--data",
+                str(population[2]),
+                "--out",
+                str(tmp_path / "u"),
+            ],
+            "enrolled",
+        ),
         "info": ([test], "samples "),
         "train": (
             ["--data", str(files["train"]), "--out", str(tmp_path / "m"), "--epochs", "5"],
@@ -47,6 +58,7 @@ def _argv(name, files, tmp_path):
 
 JSON_SUBCOMMANDS = (
     pytest.param("demo", marks=pytest.mark.slow),  # trains a spotter and runs a task: ~15 s
+    "enroll",
     "simulate",
     "info",
     "record",
@@ -70,7 +82,9 @@ def test_the_cases_cover_every_subcommand_that_takes_json():
 
 
 @pytest.mark.parametrize("name", JSON_SUBCOMMANDS)
-def test_json_dash_writes_only_the_json_to_stdout(name, files, tmp_path, capsys, monkeypatch):
+def test_json_dash_writes_only_the_json_to_stdout(
+    name, files, small_population_files, tmp_path, capsys, monkeypatch
+):
     monkeypatch.setattr(
         bench,
         "run_bench",
@@ -86,7 +100,7 @@ def test_json_dash_writes_only_the_json_to_stdout(name, files, tmp_path, capsys,
             rc = main([*argv, "--timeout", "1", "--json", "-"])
         report = "recorded 20 samples"
     else:
-        args, report = _argv(name, files, tmp_path)
+        args, report = _argv(name, files, tmp_path, small_population_files)
         rc = main([name, *args, "--json", "-"])
     captured = capsys.readouterr()
     assert rc == 0, captured.err
