@@ -30,6 +30,10 @@ MODEL_VERSION = 1
 
 _WEIGHTS = ("W1", "b1", "W2", "b2")
 
+# n_lag is in samples of the 15 ms glove period: 1000 is 15 s, far beyond any gesture (the paper
+# uses 1 and 3); a larger value is a damaged file, and 1e9 would allocate a 1e9-row ring buffer.
+MAX_N_LAG = 1000
+
 MODEL_SPEC = ArchiveSpec(
     name=MODEL_FORMAT,
     version=MODEL_VERSION,
@@ -74,12 +78,17 @@ def load_spotter(path: str | os.PathLike, cls: type[Spotter]) -> Spotter:
     ng = header.get("nongesture_classes", [])
     if ng:
         archive.require(*(f"net2_{w}" for w in _WEIGHTS))
+    _check_arrays(where, arrays)
     try:
         config_d: Any = header.get("config")  # from_dict refuses anything but an object
         config = SpotterConfig.from_dict(config_d, where=f"{where}: header config")
         scaler = Scaler(offset=arrays["scaler_offset"], gain=arrays["scaler_gain"])
         net1 = MLP.from_arrays(arrays, "net1", where=where)
         net2 = MLP.from_arrays(arrays, "net2", where=where) if ng else None
+        if not 0 <= config.n_lag <= MAX_N_LAG:
+            raise SpottingError(
+                f"header config n_lag is {config.n_lag}, expected 0 to {MAX_N_LAG} samples"
+            )
         if scaler.n_features != 2 * N_SENSORS:
             raise SpottingError(
                 f"scaler maps {scaler.n_features} features, expected {2 * N_SENSORS}"
@@ -96,3 +105,24 @@ def load_spotter(path: str | os.PathLike, cls: type[Spotter]) -> Spotter:
     except (SpottingError, TypeError, ValueError) as exc:
         msg = str(exc)
         raise ModelFileError(msg if msg.startswith(where) else f"{where}: {msg}") from None
+
+
+def _check_arrays(where: str, arrays: dict[str, np.ndarray]) -> None:
+    """Every member a real, finite number; scaler gains nonzero (a zero gain silences a feature).
+
+    A single ``inf`` in a weight turns some gestures into others (a G2 into ``RX+``); a NaN in net 2
+    makes every comparison false, which silently disables the non-gesture veto.
+    """
+    for name, a in arrays.items():
+        if a.dtype.kind not in "fiu":
+            raise ModelFileError(f"{where}: {name} has dtype {a.dtype}, expected float64 numbers")
+        bad = ~np.isfinite(a)
+        if np.any(bad):
+            i = tuple(int(v) for v in np.argwhere(bad)[0])
+            raise ModelFileError(
+                f"{where}: {name}{list(i)} is {float(a[i])!r}, expected a finite number"
+            )
+    gain = arrays["scaler_gain"]
+    if np.any(gain == 0):
+        i = int(np.flatnonzero(gain.reshape(-1) == 0)[0])
+        raise ModelFileError(f"{where}: scaler_gain[{i}] is 0, expected a nonzero gain")

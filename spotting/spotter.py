@@ -25,7 +25,7 @@ from spotting.errors import SpottingError
 from spotting.features import FeatureExtractor, Scaler
 from spotting.min_active import MinActiveFilter
 from spotting.mlp import MLP
-from spotting.model_file import load_spotter, save_spotter
+from spotting.model_file import MAX_N_LAG, load_spotter, save_spotter
 from spotting.spot import Spot, Stage
 
 
@@ -71,11 +71,19 @@ class Spotter:
         ) + len(self.nongesture_classes):
             raise SpottingError("Spotter: class names must be unique across both nets")
         for name, net in (("net 1", net1), ("net 2", net2)):
+            if net is not None and not np.all(np.isfinite(net.params)):
+                raise SpottingError(f"Spotter: {name} has a non-finite weight")
             if net is not None and net.n_in != scaler.n_features:
                 raise SpottingError(
                     f"Spotter: {name} has {net.n_in} inputs but the scaler maps "
                     f"{scaler.n_features} features"
                 )
+        if np.any(scaler.gain == 0):
+            raise SpottingError("Spotter: a scaler gain is 0 (that feature would be ignored)")
+        if not 0 <= config.n_lag <= MAX_N_LAG:
+            raise SpottingError(
+                f"Spotter: n_lag is {config.n_lag}, expected 0 to {MAX_N_LAG} samples"
+            )
         self.net1, self.net2, self.scaler, self.config = net1, net2, scaler, config
         self.meta = dict(meta or {})
         self._features = FeatureExtractor(config.n_lag)

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from spotting.config import SpotterConfig
-from spotting.errors import ModelFileError
+from spotting.errors import ModelFileError, SpottingError
 from spotting.features import Scaler
 from spotting.mlp import MLP
 from spotting.spotter import Spotter
@@ -65,3 +65,82 @@ def test_net_2_arrays_are_required_when_the_header_names_non_gestures(tmp_path):
     np.savez(tmp_path / "n.npz", **arrays)
     with pytest.raises(ModelFileError, match=r"n\.npz: missing array 'net2_b2'"):
         Spotter.load(tmp_path / "n.npz")
+
+
+def _rewrite(tmp_path, name="m.npz", header=None, **members) -> Path:
+    """tests/spotting/data/model_v1.npz with some members (or header fields) replaced."""
+    with np.load(OLD_MODEL) as z:
+        arrays = dict(z)
+    arrays.update(members)
+    if header:
+        h = json.loads(arrays["header"].tobytes())
+        for k, v in header.items():
+            h["config"][k] = v
+        arrays["header"] = np.frombuffer(json.dumps(h).encode(), np.uint8)
+    np.savez(tmp_path / name, **arrays)
+    return tmp_path / name
+
+
+def _member(name: str) -> np.ndarray:
+    with np.load(OLD_MODEL) as z:
+        return np.array(z[name])
+
+
+@pytest.mark.parametrize(
+    ("member", "index", "value", "shown"),
+    [
+        ("net1_W2", (1, 2), np.inf, "inf"),
+        ("net2_b2", (0,), np.nan, "nan"),
+        ("net1_W1", (5, 0), -np.inf, "-inf"),
+        ("scaler_offset", (3,), np.nan, "nan"),
+    ],
+)
+def test_a_non_finite_weight_or_scaler_is_refused_naming_the_member(
+    tmp_path, member, index, value, shown
+):
+    # one inf in net1_W2 turned a G2->G1 session into RX+; NaN in net 2 disabled the veto
+    a = _member(member)
+    a[index] = value
+    path = _rewrite(tmp_path, **{member: a})
+    with pytest.raises(ModelFileError) as info:
+        Spotter.load(path)
+    at = ", ".join(map(str, index))
+    assert str(info.value) == f"{path}: {member}[{at}] is {shown}, expected a finite number"
+
+
+def test_a_zero_scaler_gain_is_refused(tmp_path):
+    gain = _member("scaler_gain")
+    gain[7] = 0.0
+    path = _rewrite(tmp_path, scaler_gain=gain)
+    with pytest.raises(ModelFileError) as info:
+        Spotter.load(path)
+    assert str(info.value) == f"{path}: scaler_gain[7] is 0, expected a nonzero gain"
+
+
+@pytest.mark.parametrize("n_lag", [1001, 10**9])
+def test_an_absurd_n_lag_is_refused_before_any_allocation(tmp_path, n_lag):
+    path = _rewrite(tmp_path, header={"n_lag": n_lag})
+    with pytest.raises(ModelFileError) as info:
+        Spotter.load(path)
+    assert str(info.value) == (
+        f"{path}: header config n_lag is {n_lag}, expected 0 to 1000 samples"
+    )
+
+
+def test_a_text_member_is_refused(tmp_path):
+    path = _rewrite(tmp_path, net1_b1=np.array(["a", "b", "c", "d"]))
+    with pytest.raises(ModelFileError, match=r"m\.npz: net1_b1 has dtype <U1, expected float64"):
+        Spotter.load(path)
+
+
+def test_the_constructor_refuses_non_finite_weights_zero_gains_and_absurd_lags():
+    net = MLP(2, np.random.default_rng(0), n_in=44, n_hidden=3)
+    net.W2[0, 0] = np.inf
+    with pytest.raises(SpottingError, match="net 1 has a non-finite weight"):
+        Spotter(net, ["A", "B"], Scaler.identity(), SpotterConfig())
+    good = MLP(2, np.random.default_rng(0), n_in=44, n_hidden=3)
+    zero = Scaler(offset=np.zeros(44), gain=np.r_[np.zeros(1), np.ones(43)])
+    with pytest.raises(SpottingError, match="scaler gain is 0"):
+        Spotter(good, ["A", "B"], zero, SpotterConfig())
+    with pytest.raises(SpottingError, match="n_lag is 5000, expected 0 to 1000"):
+        Spotter(good, ["A", "B"], Scaler.identity(), SpotterConfig(n_lag=5000))
