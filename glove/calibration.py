@@ -125,8 +125,9 @@ class Calibration:
             d = json.loads(path.read_text())
         except FileNotFoundError:
             raise CalibrationError(f"{path}: no such calibration file") from None
-        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-            raise CalibrationError(f"{path}: not a JSON calibration file ({exc})") from None
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as exc:
+            why = "nested too deeply" if isinstance(exc, RecursionError) else exc
+            raise CalibrationError(f"{path}: not a JSON calibration file ({why})") from None
         return cls.from_dict(d, where=str(path))
 
     def __eq__(self, other: object) -> bool:

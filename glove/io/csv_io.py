@@ -82,13 +82,15 @@ def save_csv(recording: Recording, path: str | os.PathLike) -> Path:
 def _header(where: str, line: str) -> dict:
     try:
         header = json.loads(line[1:].strip())
-    except json.JSONDecodeError as exc:
-        raise RecordingError(f"{where}, line 1: the '#' header line is not JSON ({exc})") from None
+    except (json.JSONDecodeError, RecursionError) as exc:
+        why = "nested too deeply" if isinstance(exc, RecursionError) else exc
+        raise RecordingError(f"{where}, line 1: the '#' header line is not JSON ({why})") from None
     if not isinstance(header, dict) or header.get("format") != FORMAT_NAME:
         raise RecordingError(f"{where}, line 1: header format is not {FORMAT_NAME!r}")
-    if header.get("version") != FORMAT_VERSION:
+    version = header.get("version")
+    if type(version) is not int or version != FORMAT_VERSION:  # true and 1.0 equal 1
         raise RecordingError(
-            f"{where}, line 1: unknown recording version {header.get('version')!r}; "
+            f"{where}, line 1: unknown recording version {version!r:.40}; "
             f"this build reads version {FORMAT_VERSION}"
         )
     return header

@@ -109,10 +109,20 @@ class Recording:
         if button.shape != (n,):
             raise RecordingError(f"{where}: button must have {n} entries, got {button.shape[0]}")
         label = (
-            np.full(n, NO_LABEL, np.int16) if self.label is None else np.array(self.label, np.int16)
+            np.full(n, NO_LABEL, np.int16)
+            if self.label is None
+            else _as_int(where, "label", self.label, np.int16)
         )
-        phase = np.zeros(n, np.uint8) if self.phase is None else np.array(self.phase, np.uint8)
-        user = np.zeros(n, np.int32) if self.user is None else np.array(self.user, np.int32)
+        phase = (
+            np.zeros(n, np.uint8)
+            if self.phase is None
+            else _as_int(where, "phase", self.phase, np.uint8)
+        )
+        user = (
+            np.zeros(n, np.int32)
+            if self.user is None
+            else _as_int(where, "user", self.user, np.int32)
+        )
         for name, arr in (("label", label), ("phase", phase), ("user", user)):
             if arr.shape != (n,):
                 raise RecordingError(f"{where}: {name} must have shape ({n},), got {arr.shape}")
@@ -298,10 +308,44 @@ class Recording:
         return load_recording(path)
 
 
-def _check(where, t, angles, button, label, phase, class_names, period_s) -> None:
-    if not np.isfinite(period_s) or period_s <= 0:
+def _as_int(where: str, name: str, value: object, dtype: type[np.integer]) -> np.ndarray:
+    """``value`` as ``dtype``, refused when a value is not an integer or outside the dtype's range.
+
+    A plain cast wraps (phase 257 would become 1 = HOLD, label 65535 would become -1 = no label).
+    """
+    a = np.asarray(value)
+    if a.dtype == dtype:
+        return np.array(a)
+    if a.dtype.kind not in "biuf":
+        raise RecordingError(f"{where}: {name} must hold integers, got dtype {a.dtype}")
+    if a.dtype.kind == "f":
+        bad = ~np.isfinite(a) | (a != np.round(a))
+        if np.any(bad):
+            i = int(np.flatnonzero(bad.reshape(-1))[0])
+            raise RecordingError(
+                f"{where}: {name}[{i}]={a.reshape(-1)[i].item()!r} is not an integer"
+            )
+    info = np.iinfo(dtype)
+    out = (a < info.min) | (a > info.max)
+    if np.any(out):
+        i = int(np.flatnonzero(out.reshape(-1))[0])
         raise RecordingError(
-            f"{where}: period_s must be a positive number of seconds, got {period_s!r}"
+            f"{where}: {name}[{i}]={a.reshape(-1)[i]} is outside the range of "
+            f"{np.dtype(dtype).name} ({info.min} to {info.max})"
+        )
+    return a.astype(dtype)
+
+
+# A glove samples at tens of Hz: a period above 1 s (or a non-positive one) is a damaged header, and
+# 1e308 s would make every time derived from it overflow.
+MAX_PERIOD_S = 1.0
+
+
+def _check(where, t, angles, button, label, phase, class_names, period_s) -> None:
+    if not np.isfinite(period_s) or not 0 < period_s <= MAX_PERIOD_S:
+        raise RecordingError(
+            f"{where}: period_s must be a positive number of seconds, got {period_s!r} "
+            f"(expected (0, {MAX_PERIOD_S:g}] s)"
         )
     if not np.all(np.isfinite(t)):
         i = int(np.flatnonzero(~np.isfinite(t))[0])

@@ -318,11 +318,13 @@ def recover_recording(
         header = json.loads((folder / HEADER_FILE).read_text())
     except FileNotFoundError:
         raise RecordingError(f"{where}: no {HEADER_FILE}; not a partial recording folder") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise RecordingError(f"{where}/{HEADER_FILE}: not readable JSON ({exc})") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as exc:
+        why = "nested too deeply" if isinstance(exc, RecursionError) else exc
+        raise RecordingError(f"{where}/{HEADER_FILE}: not readable JSON ({why})") from None
     if (
         not isinstance(header, dict)
         or header.get("format") != FORMAT_NAME
+        or type(header.get("version")) is not int  # true and 1.0 equal 1
         or header.get("version") != FORMAT_VERSION
     ):
         raise RecordingError(

@@ -208,10 +208,10 @@ class CommandMap:
                 f"{source}: field 'format' is {data.get('format')!r}, "
                 f"expected {COMMAND_MAP_FORMAT!r}"
             )
-        if data.get("version") != COMMAND_MAP_VERSION:
+        version = data.get("version")
+        if type(version) is not int or version != COMMAND_MAP_VERSION:  # true and 1.0 equal 1
             raise CommandError(
-                f"{source}: field 'version' is {data.get('version')!r}, "
-                f"expected {COMMAND_MAP_VERSION}"
+                f"{source}: field 'version' is {version!r:.40}, expected {COMMAND_MAP_VERSION}"
             )
         unknown = set(data) - {"format", "version", "name", "gestures"}
         if unknown:
@@ -261,8 +261,14 @@ class CommandMap:
             text = path.read_text(encoding="utf-8")
         except OSError as exc:
             raise CommandError(f"command map {path}: cannot read ({exc.strerror or exc})") from None
+        except UnicodeDecodeError as exc:
+            raise CommandError(
+                f"command map {path}: not UTF-8 text (byte {exc.start}: {exc.reason})"
+            ) from None
         try:
             data = json.loads(text, object_pairs_hook=_no_duplicates)
+        except RecursionError:
+            raise CommandError(f"command map {path}: JSON nested too deeply") from None
         except json.JSONDecodeError as exc:
             raise CommandError(
                 f"command map {path}: not valid JSON "

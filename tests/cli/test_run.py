@@ -314,3 +314,19 @@ def test_parse_gestures_reads_buttons_rests_and_seconds():
         parse_gestures(" ; ")
     with pytest.raises(UsageError, match=r"entry 2 \('G1 -1'\): expected a hold time > 0 s"):
         parse_gestures("G2 1; G1 -1")
+
+
+@pytest.mark.parametrize(
+    ("raw", "msg"),
+    [
+        (b'{"name": "\xff"}', "command map {}: not UTF-8 text"),
+        (b"[" * 50_000, "command map {}: JSON nested too deeply"),
+    ],
+)
+def test_a_command_map_that_is_not_utf8_or_too_deep_exits_2_with_one_line(
+    files, tmp_path, capsys, raw, msg
+):
+    cmap = tmp_path / "map.json"
+    cmap.write_bytes(raw)
+    rc = main(["run", "--glove", "sim", "--model", str(files["model"]), "--command-map", str(cmap)])
+    _one_line_error(capsys, rc, msg.format(cmap))

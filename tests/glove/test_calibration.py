@@ -96,3 +96,11 @@ def test_bad_files(tmp_path):
         Calibration.load(tmp_path / "half.json")
     with pytest.raises(CalibrationError, match=r"folder .*missing does not exist"):
         Calibration.default().save(tmp_path / "missing" / "c.json")
+
+
+def test_a_calibration_file_nested_too_deeply_is_one_error(tmp_path):
+    p = tmp_path / "deep.json"
+    p.write_text("[" * 100_000 + "]" * 100_000)
+    with pytest.raises(CalibrationError) as info:
+        Calibration.load(p)
+    assert str(info.value) == f"{p}: not a JSON calibration file (nested too deeply)"

@@ -151,3 +151,22 @@ def test_export_is_atomic(tmp_path, monkeypatch):
     with pytest.raises(OSError, match="disk full"):
         save_csv(simple_recording(9, seed=2), p)
     assert p.read_bytes() == before and [x.name for x in tmp_path.iterdir()] == ["r.csv"]
+
+
+@pytest.mark.parametrize(("version", "shown"), [("true", "True"), ("1.0", "1.0")])
+def test_a_csv_version_that_only_equals_1_is_refused(tmp_path, version, shown):
+    p = save_csv(simple_recording(3), tmp_path / "r.csv")
+    lines = p.read_text().splitlines()
+    p.write_text("\n".join([lines[0].replace('"version": 1', f'"version": {version}'), *lines[1:]]))
+    with pytest.raises(RecordingError) as info:
+        load_csv(p)
+    assert str(info.value) == (
+        f"{p}, line 1: unknown recording version {shown}; this build reads version 1"
+    )
+
+
+def test_a_csv_header_nested_too_deeply_is_one_error(tmp_path):
+    p = tmp_path / "deep.csv"
+    p.write_text("# " + "[" * 100_000 + "\nt\n")
+    with pytest.raises(RecordingError, match=r"deep\.csv, line 1: the '#' header line is not JSON"):
+        load_csv(p)

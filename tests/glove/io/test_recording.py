@@ -327,3 +327,54 @@ def test_resaving_an_old_recording_gives_the_same_bytes(tmp_path):
     path = Path(__file__).parent / "data" / "recording_v1.npz"
     again = load_recording(path).save(tmp_path / "again.npz")
     assert again.read_bytes() == path.read_bytes()
+
+
+@pytest.mark.parametrize(
+    ("member", "value", "msg"),
+    [
+        # a plain cast would wrap: phase 257 -> 1 (HOLD), label 65535 -> -1 (no label)
+        (
+            "phase",
+            np.array([0, 0, 257, 0, 0], np.int64),
+            r"phase\[2\]=257 is outside the range of uint8 \(0 to 255\)",
+        ),
+        (
+            "label",
+            np.array([0, 65535, 0, 0, 0], np.int64),
+            r"label\[1\]=65535 is outside the range of int16",
+        ),
+        (
+            "user",
+            np.array([0, 0, 0, 0, 2**40], np.int64),
+            r"user\[4\]=1099511627776 is outside the range of int32",
+        ),
+    ],
+)
+def test_integer_fields_are_checked_against_their_dtype_before_the_cast(
+    tmp_path, member, value, msg
+):
+    arrays = _arrays(simple_recording(5))
+    arrays[member] = value
+    path = _write(tmp_path / "wrap.npz", **arrays)
+    with pytest.raises(RecordingError, match=rf"^{tmp_path}/wrap\.npz: {msg}"):
+        load_recording(path)
+
+
+@pytest.mark.parametrize("period", [1e308, 1.5, -0.01])
+def test_period_s_must_lie_in_0_to_1_s(tmp_path, period):
+    arrays = _arrays(simple_recording(5))
+    arrays["header"] = _header(period_s=period)
+    path = _write(tmp_path / "p.npz", **arrays)
+    with pytest.raises(RecordingError) as info:
+        load_recording(path)
+    assert str(info.value) == (
+        f"{path}: period_s must be a positive number of seconds, got {period!r} (expected (0, 1] s)"
+    )
+
+
+def test_the_constructor_refuses_wrapping_and_fractional_integer_fields():
+    base = {"t": [0.0, 0.015], "angles": np.zeros((2, N_SENSORS)), "button": [0, 0]}
+    with pytest.raises(RecordingError, match=r"phase\[1\]=257 is outside the range of uint8"):
+        Recording(**base, phase=np.array([0, 257]))
+    with pytest.raises(RecordingError, match=r"label\[1\]=0\.5 is not an integer"):
+        Recording(**base, class_names=("a",), label=np.array([0.0, 0.5]))

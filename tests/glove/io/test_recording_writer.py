@@ -217,3 +217,21 @@ def test_chunk_files_are_versioned_archives(tmp_path):
     assert chunk.header["format"] == "glove-teleop-recording-chunk" and chunk.header["version"] == 1
     assert chunk.header["class_names"] == ["fist"] and len(chunk.arrays["t"]) == 5
     w.discard()
+
+
+@pytest.mark.parametrize("version", [True, 1.0])
+def test_a_partial_header_version_that_only_equals_1_is_refused(tmp_path, version):
+    folder = tmp_path / "v.npz.partial"
+    folder.mkdir()
+    header = {"format": "glove-teleop-recording", "version": version}
+    (folder / "header.json").write_text(json.dumps(header))
+    with pytest.raises(RecordingError) as info:
+        recover_recording(folder)
+    assert str(info.value) == (
+        f"{folder}/header.json: not a glove-teleop-recording version 1 header"
+    )
+    (folder / "header.json").write_text("[" * 100_000)
+    with pytest.raises(
+        RecordingError, match=r"header\.json: not readable JSON \(nested too deeply"
+    ):
+        recover_recording(folder)

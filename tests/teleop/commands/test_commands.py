@@ -240,6 +240,8 @@ def _doc(**kw):
     [
         (_doc(format="other"), r"field 'format' is 'other', expected 'glove-teleop-command-map'"),
         (_doc(version=2), r"field 'version' is 2, expected 1"),
+        (_doc(version=True), r"field 'version' is True, expected 1"),
+        (_doc(version=1.0), r"field 'version' is 1\.0, expected 1"),
         (_doc(extra=1), r"unknown field\(s\) extra"),
         (_doc(name=3), r"field 'name' must be a string"),
         (_doc(gestures={}), r"field 'gestures' must be a non-empty object"),
@@ -277,3 +279,17 @@ def test_not_json_and_missing_file(tmp_path):
         CommandMap.from_json(_write(tmp_path, None, "{nope"))
     with pytest.raises(CommandError, match=r"missing.json: cannot read"):
         CommandMap.from_json(tmp_path / "missing.json")
+
+
+def test_a_map_that_is_not_utf8_or_nested_too_deeply_is_one_line_naming_the_file(tmp_path):
+    latin1 = tmp_path / "latin1.json"
+    latin1.write_bytes(b'{"format": "glove-teleop-command-map", "name": "\xe9"}')
+    with pytest.raises(CommandError) as ei:
+        CommandMap.from_json(latin1)
+    assert str(ei.value) == (
+        f"command map {latin1}: not UTF-8 text (byte 48: invalid continuation byte)"
+    )
+    deep = _write(tmp_path, None, "[" * 100_000 + "]" * 100_000)
+    with pytest.raises(CommandError) as ei:
+        CommandMap.from_json(deep)
+    assert str(ei.value) == f"command map {deep}: JSON nested too deeply"
