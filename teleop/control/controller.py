@@ -33,6 +33,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from teleop.commands.command import Command
 from teleop.control.config import JogConfig, JogMode
+from teleop.control.obstacles import BoxObstacles
 from teleop.control.safety import SafetyScaling
 from teleop.control.status import FAULTS, JogStatus, most_severe
 from teleop.errors import TeleopError
@@ -114,6 +115,10 @@ class JogController:
             minimum_distance_from_collisions=cfg.collision_stop_distance_m / 2.0,
             collision_detection_distance=cfg.collision_stop_distance_m,
         )
+        # the boxes move, so the IK model cannot hold them: a slowdown on the cell's own geometry
+        self.boxes = BoxObstacles(cell) if getattr(cell, "box_names", None) else None
+        self.obstacle_box: str | None = None
+        """The box that the last BOX (or held-box COLLISION) slowdown was about, else None."""
         self.limits = [
             mink.ConfigurationLimit(
                 model, gain=0.95, min_distance_from_limits=cfg.joint_margin_rad
@@ -365,11 +370,17 @@ class JogController:
         step_q = qd * dt_s
         cond_new = self.arm.condition_number(q_new)
         scale = 1.0
-        for s, why in (
+        checks = [
             safety.joint_brake(self.q, qd),
             safety.singularity(cond_new, self.cond),
             safety.collision(q_new, self.q),
-        ):
+        ]
+        self.obstacle_box = None
+        if self.boxes is not None:
+            checks.append(self.boxes.scale(q_new, self.q))
+            if checks[-1][1] is not None:
+                self.obstacle_box = self.boxes.nearest
+        for s, why in checks:
             if why is not None:
                 flags.add(why)
                 scale = min(scale, s)
@@ -377,7 +388,10 @@ class JogController:
             flags.add(JogStatus.JOINT_BOUND)
             scale = 0.0
         if scale <= 0.0:
-            # stand still this tick; the target does not move either, so nothing winds up
+            # stand still this tick; the target does not move either, so nothing winds up, and the
+            # twist is the standing arm's, zero (else a reversal first ramps through the old speed)
+            self.v = np.zeros(3)
+            self.w = np.zeros(3)
             self._finish(flags)
             return self.q.copy()
         if scale < 1.0:
