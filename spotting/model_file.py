@@ -124,5 +124,5 @@ def _check_arrays(where: str, arrays: dict[str, np.ndarray]) -> None:
             )
     gain = arrays["scaler_gain"]
     if np.any(gain == 0):
-        i = int(np.flatnonzero(gain.reshape(-1) == 0)[0])
-        raise ModelFileError(f"{where}: scaler_gain[{i}] is 0, expected a nonzero gain")
+        k = int(np.flatnonzero(gain.reshape(-1) == 0)[0])
+        raise ModelFileError(f"{where}: scaler_gain[{k}] is 0, expected a nonzero gain")
