@@ -179,8 +179,9 @@ PICK_PLACE = Task(
     "pick-place",
     (
         Goal("over the box", _MOVE, "box_medium.top", (0.0, 0.0, 0.0), "xy", 0.008),
-        # the cup grips from contact to ~2 cm pressed in: aim 9 mm in, accept 1-17 mm
-        Goal("descend", _MOVE, "box_medium.top", (0.0, 0.0, -0.009), "xyz", 0.008),
+        # the cup grips from 4 mm above the face; the controller stops it 0.5 mm above a free box
+        # (status BOX) instead of pressing in: aim 2 mm in, accept from 4 mm above
+        Goal("descend", _MOVE, "box_medium.top", (0.0, 0.0, -0.002), "xyz", 0.006),
         Goal("grip", _CMD, command=Command.VACUUM_ON),
         Goal("lift", _MOVE, "here", (0.0, 0.0, 0.13), "z", 0.02),
         # per axis 8 mm: at most 11 mm off the tray centre, well inside the 2 cm of success
