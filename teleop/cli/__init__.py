@@ -1,5 +1,5 @@
-"""The ``glove-teleop`` command line: one module per subcommand (see :mod:`teleop.cli.main`)."""
+"""The ``glove-teleop`` command line: one module per subcommand (see :mod:`teleop.cli.main`).
 
-from teleop.cli.main import main
-
-__all__ = ["main"]
+Nothing is re-exported here, so that ``python -m teleop.cli.main`` does not import its own module
+twice; ``python -m teleop.cli`` is the same as the ``glove-teleop`` console script.
+"""
