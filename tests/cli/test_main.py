@@ -97,7 +97,7 @@ def test_help_lists_every_subcommand_in_order_with_its_help_line(capsys):
 
 
 def test_every_subcommand_module_is_listed():
-    helpers = {"common", "main"}
+    helpers = {"common", "main", "__main__"}
     modules = {m.name for m in pkgutil.iter_modules(teleop.cli.__path__)} - helpers
     assert modules == set(SUBCOMMANDS)
 
@@ -128,3 +128,15 @@ def test_scripts_bench_is_the_bench_subcommand():
         env=env,
     )
     assert script.stdout == sub.stdout and "usage: glove-teleop bench" in script.stdout
+
+
+def test_python_dash_m_teleop_cli_is_the_console_script():
+    import subprocess
+    import sys
+
+    for module in ("teleop.cli", "teleop.cli.main"):
+        out = subprocess.run(
+            [sys.executable, "-m", module, "--version"], capture_output=True, text=True, timeout=60
+        )
+        assert out.returncode == 0 and out.stdout.startswith("glove-teleop ")
+        assert out.stderr == ""  # no RuntimeWarning about a module imported twice
