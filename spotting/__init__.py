@@ -8,6 +8,7 @@ from spotting.features import N_FEATURES, FeatureExtractor, Scaler
 from spotting.min_active import MinActiveFilter
 from spotting.mlp import MLP, sigmoid
 from spotting.spot import Spot, Stage
+from spotting.spot_arrays import SpotArrays
 from spotting.spotter import Spotter
 from spotting.training.nongestures import NonGestureSet
 from spotting.training.pipeline import TrainingSummary, train_spotter
@@ -34,6 +35,7 @@ __all__ = [
     "NonGestures",
     "Scaler",
     "Spot",
+    "SpotArrays",
     "Spotter",
     "SpotterConfig",
     "SpottingError",

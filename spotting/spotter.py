@@ -20,6 +20,7 @@ import numpy as np
 
 from glove.io.recording import Recording
 from glove.sample import GloveSample
+from spotting.batch import run_batch
 from spotting.config import SpotterConfig
 from spotting.errors import SpottingError
 from spotting.features import FeatureExtractor, Scaler
@@ -27,6 +28,7 @@ from spotting.min_active import MinActiveFilter
 from spotting.mlp import MLP
 from spotting.model_file import load_spotter, save_spotter
 from spotting.spot import Spot, Stage
+from spotting.spot_arrays import SpotArrays
 
 
 class Spotter:
@@ -134,26 +136,31 @@ class Spotter:
         return Spot(t, gesture, fresh, candidate, y1.copy(), y2, rejected)
 
     def run(
-        self, recording: Recording, *, progress: Callable[[int, int], None] | None = None
-    ) -> list[Spot]:
-        """Reset, then push every sample of ``recording`` in order (exactly the online decisions).
+        self,
+        recording: Recording,
+        *,
+        outputs: bool = True,
+        progress: Callable[[int, int], None] | None = None,
+    ) -> SpotArrays:
+        """The decisions for every sample of ``recording`` from a reset, by the batch path.
+
+        The decisions are identical to :meth:`run_online` (pushing the samples one by one); the
+        net outputs agree with it to ~1e-15 (see :mod:`spotting.batch`). The online state of this
+        spotter is not touched.
 
         Args:
             recording: the stream.
-            progress: optional ``progress(done, total)``, called every 10 000 samples and at the
-                end.
+            outputs: keep both nets' outputs per sample (``False`` when only decisions matter).
+            progress: optional ``progress(done, total)``, called every few thousand samples and
+                at the end.
         """
+        return run_batch(self, recording, outputs=outputs, progress=progress)
+
+    def run_online(self, recording: Recording) -> list[Spot]:
+        """Reset, then push every sample of ``recording`` in order: the online reference path."""
         self.reset()
         t, angles = recording.t, recording.angles
-        n = len(recording)
-        if progress is None:
-            return [self._push(float(t[i]), angles[i]) for i in range(n)]
-        spots: list[Spot] = []
-        for start in range(0, n, 10_000):
-            stop = min(n, start + 10_000)
-            spots += [self._push(float(t[i]), angles[i]) for i in range(start, stop)]
-            progress(stop, n)
-        return spots
+        return [self._push(float(t[i]), angles[i]) for i in range(len(recording))]
 
     # ---------------------------------------------------------------------------------------------
     def net_outputs(self, features: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:

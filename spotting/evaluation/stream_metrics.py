@@ -38,6 +38,7 @@ import numpy as np
 from glove.io.recording import NO_LABEL, Phase, Recording
 from spotting.errors import TrainingDataError
 from spotting.evaluation.events import GestureScore, HoldOutcome, Insertion, Outcome
+from spotting.spot_arrays import SpotArrays
 
 _NONE = -1
 """Code of "no gesture" in the truth and decision arrays."""
@@ -226,8 +227,11 @@ class StreamMetrics:
         )
 
 
-def _decisions(spots_or_gestures: Sequence, n: int, where: str) -> list[str | None]:
-    seq = list(spots_or_gestures)
+def _decisions(spots_or_gestures: Sequence | SpotArrays, n: int, where: str) -> list[str | None]:
+    if isinstance(spots_or_gestures, SpotArrays):  # the batch path: names without Spot objects
+        seq: list = spots_or_gestures.gestures()
+    else:
+        seq = list(spots_or_gestures)
     if len(seq) != n:
         raise TrainingDataError(f"{where}: expected one decision per sample ({n}), got {len(seq)}")
     out: list[str | None] = []
@@ -244,7 +248,7 @@ def _decisions(spots_or_gestures: Sequence, n: int, where: str) -> list[str | No
 
 def stream_metrics(
     recording: Recording,
-    spots_or_gestures: Sequence,
+    spots_or_gestures: Sequence | SpotArrays,
     *,
     gestures: Iterable[str] | None = None,
 ) -> StreamMetrics:
@@ -252,7 +256,8 @@ def stream_metrics(
 
     Args:
         recording: the stream with ground truth (``label`` and ``phase``). spots_or_gestures: one
-        decision per sample: :class:`~spotting.spot.Spot` objects (their ``gesture``)
+        decision per sample: :class:`~spotting.spot.Spot` objects (their ``gesture``), a
+            :class:`~spotting.spot_arrays.SpotArrays` (what ``Spotter.run`` returns)
             or gesture names / ``None``.
         gestures: the classes scored as gestures (default: every class held in the recording). Holds
         of other

@@ -93,7 +93,7 @@ def run_user(
     recordings = training_recordings(ud, cfg)
     spotter, summary = train_spotter(recordings, cfg, gestures=gestures)
     t0 = time.perf_counter()
-    spots = spotter.run(ud.test)
+    spots = spotter.run(ud.test, outputs=False)
     spot_s = time.perf_counter() - t0
     return UserOutcome(
         test=spec.number,

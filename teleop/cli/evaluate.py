@@ -138,7 +138,7 @@ def _run_model(args: argparse.Namespace) -> int:
                 bar.update(0, f"{name} {done}/{n}")
 
             t0 = time.perf_counter()
-            spots = spotter.run(rec, progress=progress)
+            spots = spotter.run(rec, outputs=False, progress=progress)
             t_push += time.perf_counter() - t0
             n_push += len(rec)
             stream = stream_metrics(rec, spots, gestures=spotter.gesture_classes)
