@@ -33,6 +33,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from teleop.commands.command import Command
 from teleop.control.config import JogConfig, JogMode
+from teleop.control.fast_ik import FastIK, IKBackend
 from teleop.control.safety import SafetyScaling
 from teleop.control.status import JogStatus, most_severe
 from teleop.errors import TeleopError
@@ -80,6 +81,9 @@ class JogController:
         arm: the arm-only IK model (default: ``models/arm_scene.xml``).
         t0_s: the controller's clock at the start; :meth:`command` times are on the same clock,
             which :meth:`step` advances by its ``dt_s``.
+        ik_backend: how the IK QP is built: :attr:`IKBackend.FAST` (default, the same QP built
+            directly, :mod:`teleop.control.fast_ik`) or :attr:`IKBackend.MINK` (``mink.solve_ik``,
+            the reference).
     """
 
     def __init__(
@@ -89,6 +93,7 @@ class JogController:
         *,
         arm: ArmModel | None = None,
         t0_s: float = 0.0,
+        ik_backend: IKBackend = IKBackend.FAST,
     ) -> None:
         self.cell = cell
         self.config = config or JogConfig()
@@ -121,6 +126,18 @@ class JogController:
             mink.VelocityLimit(model, speeds),
             self.collision_limit,
         ]
+        self.ik_backend = IKBackend(ik_backend)
+        self.fast_ik = (
+            FastIK(
+                self.configuration,
+                self.frame_task,
+                self.damping_task,
+                self.limits,
+                self.config.ik_damping,
+            )
+            if self.ik_backend is IKBackend.FAST
+            else None
+        )
         self.reset(np.asarray(cell.arm_q(), dtype=np.float64), t0_s=t0_s)
 
     # -- state -------------------------------------------------------------------------------------
@@ -262,10 +279,11 @@ class JogController:
 
     def _solve(self, p: NDArray, r: NDArray, dt_s: float) -> NDArray | None:
         """Joint velocity [rad/s] towards the TCP pose (p, r), or None when the QP fails."""
+        target = mink.SE3.from_rotation_and_translation(mink.SO3.from_matrix(r), p)
+        if self.fast_ik is not None:
+            return self.fast_ik.solve(self.q, target.wxyz_xyz, dt_s)
         self.configuration.update(self.q)
-        self.frame_task.set_target(
-            mink.SE3.from_rotation_and_translation(mink.SO3.from_matrix(r), p)
-        )
+        self.frame_task.set_target(target)
         try:
             return mink.solve_ik(
                 self.configuration,
