@@ -56,6 +56,9 @@ from spotting.training.pipeline import train_spotter
 
 log = logging.getLogger(__name__)
 
+BACKENDS = ("process", "ray")
+"""Where the jobs run: the process pool of this machine (default) or Ray tasks."""
+
 ProgressFn = Callable[[str], None]
 """``progress(note)``: called once per finished job (one user's spotter trained and scored)."""
 
@@ -180,12 +183,17 @@ def run_experiments(
     configs: Sequence[str] = CONFIG_NAMES,
     progress: ProgressFn | None = None,
     jobs: int = 1,
+    backend: str = "process",
+    ray_address: str | None = None,
 ) -> dict[int, TestResult]:
     """Run the given tests for the given configurations; returns test number → :class:`TestResult`.
 
     Every (test, configuration, user) is one job: simulate (or reuse) the user's sessions, train,
     spot, score. With ``jobs`` > 1 the jobs run in that many worker processes (spawned, each
-    single-threaded BLAS), longest first; the results do not depend on ``jobs``.
+    single-threaded BLAS), longest first. With ``backend="ray"`` they run as Ray tasks
+    (:mod:`spotting.experiments.ray_backend`): on a local Ray instance of ``jobs`` CPUs, or on the
+    cluster at ``ray_address``. The results (everything but the measured times) depend neither on
+    ``jobs`` nor on the backend: every job derives its seeds from (test, configuration, user).
     """
     settings = settings or ExperimentSettings()
     bad = [t for t in tests if t not in TESTS]
@@ -196,6 +204,8 @@ def run_experiments(
         raise SpottingError(f"unknown configuration(s) {badc}; expected {', '.join(CONFIG_NAMES)}")
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
         raise SpottingError(f"run_experiments: jobs must be a positive integer, got {jobs!r}")
+    if backend not in BACKENDS:
+        raise SpottingError(f"run_experiments: backend must be one of {BACKENDS}, got {backend!r}")
     if settings.sim is None:
         settings = dataclasses.replace(settings, sim=calibrated_sim())
     numbers = sorted(dict.fromkeys(tests))
@@ -214,7 +224,12 @@ def run_experiments(
                 f"RR {o.metrics.mean_rr_pct:.1f}%"
             )
 
-    if jobs == 1 or len(work) == 1:
+    if backend == "ray":
+        from spotting.experiments.ray_backend import run_on_ray
+
+        for o in run_on_ray(_job, [(n, c, u, settings) for n, c, u in work], jobs, ray_address):
+            note(o)
+    elif jobs == 1 or len(work) == 1:
         for n, c, u in work:
             note(_job(n, c, u, settings))
     else:

@@ -111,7 +111,22 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=common.positive_int,
         default=2,
         metavar="N",
-        help="worker processes (default: 2, the machine's cores; 1 = in this process)",
+        help="worker processes (default: 2, the machine's cores; 1 = in this process); with "
+        "--backend ray and no --ray-address, the CPUs of the local Ray instance",
+    )
+    parser.add_argument(
+        "--backend",
+        choices=("process", "ray"),
+        default="process",
+        help="where the jobs run: this machine's process pool (default) or Ray tasks "
+        "(needs the [cluster] extra)",
+    )
+    parser.add_argument(
+        "--ray-address",
+        default=None,
+        metavar="ADDR",
+        help="with --backend ray: a running Ray cluster (ray://HEAD:10001, HEAD:6379 or auto); "
+        "default: start a local Ray instance",
     )
     common.add_common(parser, json_out=True)
 
@@ -168,6 +183,8 @@ def run(args: argparse.Namespace) -> int:
         configs=args.configs,
         progress=lambda note: progress.update(1, note),
         jobs=args.jobs,
+        backend=args.backend,
+        ray_address=args.ray_address,
     )
     wall = time.perf_counter() - t0
     progress.done(f"{wall:.1f} s")
@@ -179,6 +196,7 @@ def run(args: argparse.Namespace) -> int:
         f"{settings.users} user(s) x {settings.reps} repetitions of the test sequence, "
         f"{settings.train_reps} demonstrations per gesture, seed {settings.seed}; "
         f"wall time {wall:.1f} s with {args.jobs} job(s)"
+        + (" on Ray" if args.backend == "ray" else "")
     )
     if args.json:
         doc = experiments.results_to_json(results, settings, wall_time_s=wall)

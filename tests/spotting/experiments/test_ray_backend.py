@@ -1,0 +1,35 @@
+"""Tests of spotting/experiments/ray_backend.py: Ray tasks give the process pool's tables."""
+
+from __future__ import annotations
+
+import importlib.util
+
+import pytest
+
+from spotting.errors import SpottingError
+from spotting.experiments import ExperimentSettings, format_table_iii, run_experiments
+
+HAVE_RAY = importlib.util.find_spec("ray") is not None
+
+
+@pytest.mark.slow  # ~33 s here: two reproductions and a Ray start
+@pytest.mark.skipif(
+    not HAVE_RAY, reason="Ray is not installed (pip install 'glove-teleop[cluster]')"
+)
+def test_ray_backend_on_a_local_2_cpu_instance_gives_the_process_pools_tables():
+    settings = ExperimentSettings(reps=1, users=2, train_reps=2, seed=4)
+    kw = {"configs": ["paper", "ours"]}
+    pooled = run_experiments([1], settings, jobs=2, **kw)
+    on_ray = run_experiments([1], settings, jobs=2, backend="ray", **kw)
+    assert format_table_iii(on_ray) == format_table_iii(pooled)
+    for c in ("paper", "ours"):
+        a, b = pooled[1].results[c], on_ray[1].results[c]
+        assert a.metrics.to_dict() == b.metrics.to_dict()
+        assert {u: m.to_dict() for u, m in a.per_user.items()} == {
+            u: m.to_dict() for u, m in b.per_user.items()
+        }
+
+
+def test_unknown_backend_is_refused():
+    with pytest.raises(SpottingError, match="backend must be one of \\('process', 'ray'\\)"):
+        run_experiments([1], ExperimentSettings(users=1), backend="dask")
