@@ -7,10 +7,10 @@ by one (``Spotter.push``), computed in three vectorised steps:
    features ``[x(t), x(t−n)]``, net 1 on every row, net 2 only on the rows net 1 accepts.
 2. **Fragile rows again, one by one**: a matrix–matrix product may differ from the push path's
    matrix–vector product in the last bit (~1e-16), so a row whose decision hinges on a comparison
-   closer than :data:`FRAGILE` (net 1's best output against the accept threshold or against its
-   runner-up, net 2's best against the reject threshold) is recomputed with the push path's own
-   ``MLP.forward_one``. The decisions are then identical to ``push``; the stored outputs agree with
-   it to ~1e-15.
+   closer than :data:`FRAGILE` (net 1's best output against the accept threshold, or against its
+   runner-up when it is accepted; net 2's best against the reject threshold) is recomputed with
+   the push path's own ``MLP.forward_one``. The decisions are then identical to ``push``; the
+   stored outputs agree with it to ~1e-15.
 3. **The minimum-active filter by run-length logic** (:func:`min_active_runs`): one step per run of
    equal per-sample decisions instead of one per sample.
 
@@ -25,7 +25,6 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from glove.io.recording import Recording
-from spotting.mlp import sigmoid
 from spotting.spot_arrays import (
     NONE,
     REJECT_FILTER,
@@ -50,14 +49,25 @@ Matrix–matrix and matrix–vector products differ by a few 1e-16 on these nets
 """
 
 
-def _forward(net: MLP, z: np.ndarray) -> np.ndarray:
-    """``net.forward`` without the checks (hot path), in place where it can be."""
-    h = z @ net.W1
-    h += net.b1
-    sigmoid(h, out=h)
-    y = h @ net.W2
-    y += net.b2
-    return sigmoid(y, out=y)
+def _halved(net: MLP) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The net's weights times ½: σ(a) = ½(1 + tanh(a/2)) and halving is exact in binary."""
+    return 0.5 * net.W1, 0.5 * net.b1, 0.5 * net.W2, 0.5 * net.b2
+
+
+def _forward(halved: tuple[np.ndarray, ...], z: np.ndarray) -> np.ndarray:
+    """``net.forward`` on prepared weights (:func:`_halved`), one pass less per layer."""
+    w1, b1, w2, b2 = halved
+    h = z @ w1
+    h += b1
+    np.tanh(h, out=h)
+    h += 1.0
+    h *= 0.5
+    y = h @ w2
+    y += b2
+    np.tanh(y, out=y)
+    y += 1.0
+    y *= 0.5
+    return y
 
 
 def min_active_runs(decision: np.ndarray, k_on: int, m_off: int) -> np.ndarray:
@@ -131,6 +141,8 @@ def run_batch(
     k2 = 0 if net2 is None else net2.n_out
     acc, rej = float(spotter.config.accept_threshold), float(spotter.config.reject_threshold)
     offset, gain = np.asarray(spotter.scaler.offset), np.asarray(spotter.scaler.gain)
+    half1 = _halved(net1)
+    half2 = None if net2 is None else _halved(net2)
 
     candidate = np.full(n, NONE, dtype=np.int64)
     decided = np.full(n, NONE, dtype=np.int64)
@@ -144,14 +156,15 @@ def run_batch(
         z = np.concatenate([angles[lo:hi], angles[lo - n_lag : hi - n_lag]], axis=1)
         z -= offset
         z *= gain
-        y1 = _forward(net1, z)
+        y1 = _forward(half1, z)
         rows = np.arange(hi - lo)
         best = y1.argmax(axis=1)
         top = y1[rows, best]
         fragile = np.abs(top - acc) < FRAGILE
-        if k1 > 1:
-            part = np.partition(y1, k1 - 2, axis=1)
-            fragile |= (part[:, k1 - 1] - part[:, k1 - 2]) < FRAGILE
+        if k1 > 1:  # which class wins matters only when it is accepted
+            up = np.flatnonzero(top >= acc)
+            part = np.partition(y1[up], k1 - 2, axis=1)
+            fragile[up[(part[:, k1 - 1] - part[:, k1 - 2]) < FRAGILE]] = True
         for i in np.flatnonzero(fragile).tolist():  # as push computes them, bit for bit
             y1[i] = net1.forward_one(z[i])
             best[i] = int(y1[i].argmax())
@@ -160,10 +173,10 @@ def run_batch(
         cand = np.where(ok, best, NONE)
         dec = cand.copy()
         st = np.where(ok, REJECT_OK, REJECT_NET1).astype(np.int8)
-        if net2 is not None:
+        if net2 is not None and half2 is not None:
             acc_rows = np.flatnonzero(ok)
             if acc_rows.size:
-                y2 = _forward(net2, z[acc_rows])
+                y2 = _forward(half2, z[acc_rows])
                 top2 = y2.max(axis=1)
                 for j in np.flatnonzero(np.abs(top2 - rej) < FRAGILE).tolist():
                     y2[j] = net2.forward_one(z[acc_rows[j]])

@@ -12,7 +12,7 @@ import json
 import pytest
 
 from glove.cyberglove.emulator import CyberGloveEmulator, default_raw
-from teleop import bench
+from teleop import bench, bench_goals
 from teleop.bench import BenchResult, Better
 from teleop.cli.main import build_parser, main
 
@@ -84,6 +84,7 @@ def test_json_dash_writes_only_the_json_to_stdout(name, files, tmp_path, capsys,
             BenchResult("fast thing", "us", 5.0, (5.0,), 10.0, Better.LOWER, "n")
         ],
     )
+    monkeypatch.setattr(bench_goals, "measure_goals", lambda quick, progress=None: {"machine": {}})
     capsys.readouterr()
     if name == "record":
         with CyberGloveEmulator(default_raw(20)) as emu:

@@ -2,7 +2,7 @@ import json
 
 import pytest
 
-from teleop import bench
+from teleop import bench, bench_goals
 from teleop.bench import BenchResult, Better
 from teleop.cli.main import main
 from teleop.errors import TeleopError
@@ -27,6 +27,17 @@ def test_parser_case_really_parses_ten_thousand_records():
     assert r.unit == "records/s" and r.median > 0 and len(r.values) == 1
 
 
+FAKE_GOALS = {
+    "machine": {"cpu": "x", "cores": 2},
+    "spot_latency_us": {
+        "p50": bench_goals.goal(10.0, None, Better.LOWER, "n"),
+        "p99": bench_goals.goal(40.0, 50.0, Better.LOWER, "n"),
+    },
+    "spot_throughput_sps": bench_goals.goal(2e6, 1e6, Better.HIGHER, "n"),
+    "reproduce_wall_s": bench_goals.goal(None, 60.0, Better.LOWER, "not run with --quick"),
+}
+
+
 @pytest.fixture
 def fake_results(monkeypatch):
     results = [
@@ -34,6 +45,7 @@ def fake_results(monkeypatch):
         BenchResult("slow thing", "s", 50.0, (50.0,), 10.0, Better.LOWER, "n"),
     ]
     monkeypatch.setattr(bench, "run_bench", lambda quick=False, progress=None: results)
+    monkeypatch.setattr(bench_goals, "measure_goals", lambda quick, progress=None: FAKE_GOALS)
     return results
 
 
@@ -50,3 +62,56 @@ def test_cli_writes_every_figure_and_exits_1_when_a_target_is_missed(
     ]
     printed = capsys.readouterr().out
     assert "MISSED" in printed and "slow thing" in printed
+
+
+def test_goal_figures_carry_their_target_and_missed_names_them():
+    g = bench_goals.goal(60.0, 50.0, Better.HIGHER, "n")
+    assert g == {"value": 60.0, "target": 50.0, "better": "higher", "passed": True, "note": "n"}
+    assert bench_goals.goal(None, 50.0, Better.HIGHER, "q")["passed"] is None
+    doc = {
+        "machine": {"cores": 2},
+        "train_s": {"4": {"fast": bench_goals.goal(9.0, 5.0, Better.LOWER, "n")}},
+        "spot_throughput_sps": bench_goals.goal(2e6, 1e6, Better.HIGHER, "n"),
+    }
+    assert bench_goals.missed(doc) == ["train_s.4.fast"]
+
+
+def test_cli_json_has_the_goal_keys_and_exits_1_on_a_missed_goal(monkeypatch, tmp_path):
+    ok = [BenchResult("fast thing", "us", 5.0, (5.0,), 10.0, Better.LOWER, "n")]
+    monkeypatch.setattr(bench, "run_bench", lambda quick=False, progress=None: ok)
+    goals = dict(FAKE_GOALS)
+    monkeypatch.setattr(bench_goals, "measure_goals", lambda quick, progress=None: goals)
+    out = tmp_path / "b.json"
+    assert main(["bench", "--quick", "--json", str(out)]) == 0
+    doc = json.loads(out.read_text())
+    assert doc["spot_latency_us"]["p99"]["target"] == 50.0 and doc["machine"]["cores"] == 2
+    goals["spot_throughput_sps"] = bench_goals.goal(5e5, 1e6, Better.HIGHER, "n")
+    assert main(["bench", "--quick", "--json", str(out)]) == 1
+
+
+def test_machine_names_the_versions_and_demo_is_null_with_a_reason_without_the_subcommand():
+    m = bench_goals.machine()
+    assert {"cpu", "cores", "python", "numpy", "mujoco", "mink", "rerun"} <= set(m)
+    assert m["mink"] == "1.3.0" and m["cores"] >= 1
+    import importlib.util
+
+    if importlib.util.find_spec("teleop.cli.demo") is None:
+        d = bench_goals.demo_run(quick=False)
+        assert d["wall_s"]["value"] is None and "no `demo` subcommand" in d["wall_s"]["note"]
+        assert d["peak_rss_mb"]["target"] == 600.0
+
+
+def test_spot_goals_are_measured_on_a_real_spotter():
+    from spotting.config import SpotterConfig
+    from spotting.training.pipeline import train_spotter
+    from tests.support import synth
+
+    lib = synth.shapes(3)
+    sp, _ = train_spotter(
+        [synth.demonstrations(["G1", "G2", "G3"], lib, reps=3)], SpotterConfig.ours(epochs=30)
+    )
+    stream = synth.stream(["G1", "G2", "G3"], lib, seed=2)
+    lat = bench_goals.spot_latency(sp, stream)
+    assert lat["p99"]["target"] == 50.0 and 0 < lat["p50"]["value"] <= lat["p99"]["value"]
+    tp = bench_goals.spot_throughput(sp, stream, 1)
+    assert tp["target"] == 1e6 and tp["value"] > 0 and "100000 samples" in tp["note"]

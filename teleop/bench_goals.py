@@ -1,0 +1,369 @@
+"""The goal figures of ``glove-teleop bench``, in the goals' own names, each with its target.
+
+:func:`measure_goals` returns the JSON keys the performance issue asks for: ``spot_latency_us``,
+``spot_throughput_sps``, ``train_s``, ``realtime_factor``, ``reproduce_wall_s``, ``demo`` and
+``machine``. Every figure is a :class:`Goal` dict ``{value, target, better, passed, note}``;
+``value`` is ``None`` when the figure was not measured (``--quick``, or no ``demo`` subcommand),
+and the note says why. :func:`missed` lists the figures that miss their target.
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from teleop.bench import SEED, Better, _small_spotter
+
+Goal = dict[str, Any]
+
+
+def goal(value: float | None, target: float | None, better: Better, note: str) -> Goal:
+    """One figure with its target; ``passed`` is ``None`` when unmeasured or without target."""
+    passed = None
+    if value is not None and target is not None:
+        passed = value <= target if better is Better.LOWER else value >= target
+    return {
+        "value": None if value is None else float(value),
+        "target": target,
+        "better": better.value,
+        "passed": passed,
+        "note": note,
+    }
+
+
+def _load() -> float:
+    return os.getloadavg()[0]
+
+
+# ------------------------------------------------------------------------------------------------
+def spot_latency(spotter, test) -> dict[str, Goal]:
+    """One sample through both nets and the filter (``Spotter.push``), per-sample percentiles."""
+    samples = list(test.samples())
+    spotter.reset()
+    for s in samples[:200]:  # warm-up
+        spotter.push(s)
+    spotter.reset()
+    clock = time.perf_counter_ns
+    lat = np.empty(len(samples))
+    for i, s in enumerate(samples):
+        t0 = clock()
+        spotter.push(s)
+        lat[i] = clock() - t0
+    lat /= 1e3
+    note = f"Spotter.push on {len(samples)} samples of a simulated stream; load {_load():.2f}"
+    return {
+        "p50": goal(float(np.percentile(lat, 50)), None, Better.LOWER, note),
+        "p99": goal(float(np.percentile(lat, 99)), 50.0, Better.LOWER, note),
+    }
+
+
+def spot_throughput(spotter, test, reps: int) -> Goal:
+    """A 10⁵-sample recording through the batch path (``Spotter.run``, decisions only)."""
+    from glove.io.recording import Recording
+
+    n = 100_000
+    idx = np.arange(n) % len(test)
+    rec = Recording(
+        t=np.arange(n) * test.period_s,
+        angles=test.angles[idx],
+        button=np.zeros(n, dtype=bool),
+        source="bench",
+        period_s=test.period_s,
+    )
+    secs = []
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        spotter.run(rec, outputs=False)
+        secs.append(time.perf_counter() - t0)
+    return goal(
+        n / statistics.median(secs),
+        1e6,
+        Better.HIGHER,
+        f"Spotter.run(outputs=False) on {n} samples (a simulated stream tiled), median of {reps}; "
+        f"load {_load():.2f}",
+    )
+
+
+def _net1_data(number: int) -> tuple[np.ndarray, np.ndarray]:
+    """Net 1's scaled patterns and one-hot targets for user 0 of paper test ``number``, as
+    ``train_spotter`` builds them for the paper configuration."""
+    import spotting.training.pipeline as pipeline
+    from spotting.experiments import ExperimentSettings, calibrated_sim
+    from spotting.experiments.paper_tests import TESTS, gestures_of, spotter_config
+    from spotting.experiments.user_data import make_user_data, training_recordings
+    from spotting.training.steps import one_hot
+
+    spec = TESTS[number]
+    settings = ExperimentSettings(users=1, sim=calibrated_sim())
+    ud = make_user_data(spec.gesture_set, settings, only=0)[0]
+    cfg = spotter_config(spec, "paper", seed=SEED).replace(epochs=1)
+    captured: list[tuple[np.ndarray, np.ndarray]] = []
+    real = pipeline.train_net
+
+    def capture(stage, x, labels, k, *args, **kwargs):
+        if stage == "net1":
+            captured.append((x, one_hot(labels, k)))
+        return real(stage, x, labels, k, *args, **kwargs)
+
+    pipeline.train_net = capture
+    try:
+        pipeline.train_spotter(
+            training_recordings(ud, cfg), cfg, gestures=gestures_of(spec.gesture_set)
+        )
+    finally:
+        pipeline.train_net = real
+    return captured[0]
+
+
+def train_times(quick: bool) -> dict[str, dict[str, Goal]]:
+    """Per paper test: net 1 by the paper's algorithm (per-pattern backprop with momentum, 10 000
+    epochs) and by the fast trainer (iRprop+) to the same or a lower loss."""
+    from spotting.blas_threads import blas_threads
+    from spotting.mlp import MLP
+    from spotting.training.trainers import BackpropMomentum, IRpropPlus
+
+    out: dict[str, dict[str, Goal]] = {}
+    for number in (1, 2, 3, 4):
+        x, t = _net1_data(number)
+        start = MLP(t.shape[1], np.random.default_rng(SEED), n_in=x.shape[1])
+        size = f"test {number}: 44-44-{t.shape[1]} net, {x.shape[0]} patterns"
+        paper_s = None
+        target_loss = None
+        if not quick:
+            with blas_threads(1):
+                rep = BackpropMomentum(0.1, 0.1, 10_000, mode="online").fit(
+                    start.copy(), x, t, np.random.default_rng(SEED)
+                )
+            paper_s, target_loss = rep.seconds, rep.final_loss
+        with blas_threads(1):
+            fast = IRpropPlus(2000, target_loss=target_loss).fit(
+                start.copy(), x, t, np.random.default_rng(SEED)
+            )
+        reached = target_loss is None or fast.final_loss <= target_loss
+        out[str(number)] = {
+            "paper_algorithm": goal(
+                paper_s,
+                84.0 if number == 4 else None,
+                Better.LOWER,
+                f"{size}; BackpropMomentum(mode='online') α=β=0.1, 10 000 epochs (NumPy inner "
+                f"loop)" + ("; not run with --quick" if quick else f"; load {_load():.2f}"),
+            ),
+            "fast": goal(
+                fast.seconds if reached else None,
+                5.0,
+                Better.LOWER,
+                f"{size}; iRprop+ until the paper algorithm's loss ({fast.epochs} epochs)"
+                + ("" if reached else "; did NOT reach that loss in 2000 epochs"),
+            ),
+        }
+    return out
+
+
+def _replay_file(folder: Path, seconds: float = 60.0) -> Path:
+    from glove.sim.scripts import paper_test_sequence
+    from glove.sim.simulated import population, simulate_session
+
+    user = population([1], seed=SEED)[0]
+    reps = 1
+    while True:
+        rec = simulate_session(paper_test_sequence(reps), user, seed=SEED + 7)
+        if rec.t[-1] - rec.t[0] >= seconds:
+            break
+        reps += 1
+    return rec.save(folder / "replay60.npz")
+
+
+def replay_factor(spotter, replay: Path, folder: Path, *, rerun: bool, backend) -> float:
+    """Simulated seconds per wall second of a 60 s replay through ``Session`` (as
+    ``run --glove replay:FILE [--rrd]``)."""
+    from glove.io.replay import ReplaySource
+    from teleop.commands.command_map import CommandMap
+    from teleop.control.controller import JogController
+    from teleop.recording import Recorder
+    from teleop.session import Session
+    from teleop.sim.cell import Cell
+
+    source = ReplaySource(replay)
+    try:
+        cell = Cell()
+        controller = JogController(cell, ik_backend=backend)
+        with Recorder(folder / "bench.rrd" if rerun else None) as rec:
+            session = Session(
+                source,
+                spotter,
+                CommandMap.paper(),
+                controller,
+                cell,
+                recorder=rec if rerun else None,
+            )
+            t0 = time.perf_counter()
+            result = session.run(60.0)
+            wall = time.perf_counter() - t0
+    finally:
+        source.close()
+    return result.sim_s / wall
+
+
+def realtime_factors(spotter, reps: int) -> dict[str, Goal]:
+    """With and without Rerun, the fast IK and mink's, interleaved runs (medians)."""
+    from teleop.control.fast_ik import IKBackend
+
+    runs: dict[tuple[bool, IKBackend], list[float]] = {}
+    loads = []
+    with tempfile.TemporaryDirectory() as d:
+        folder = Path(d)
+        replay = _replay_file(folder)
+        for _ in range(reps):
+            for rerun in (True, False):
+                for backend in (IKBackend.FAST, IKBackend.MINK):
+                    f = replay_factor(spotter, replay, folder, rerun=rerun, backend=backend)
+                    runs.setdefault((rerun, backend), []).append(f)
+                    loads.append(_load())
+    med = {k: statistics.median(v) for k, v in runs.items()}
+    note = (
+        "60 s replay (simulated paper sequence) through Session, JogController(ik_backend=fast); "
+        f"median of {reps} interleaved runs; mink.solve_ik beside it: with Rerun "
+        f"{med[(True, IKBackend.MINK)]:.1f}x, without {med[(False, IKBackend.MINK)]:.1f}x; "
+        f"load {statistics.median(loads):.2f}"
+    )
+    return {
+        "with_rerun": goal(med[(True, IKBackend.FAST)], 50.0, Better.HIGHER, note),
+        "without_rerun": goal(med[(False, IKBackend.FAST)], None, Better.HIGHER, note),
+        "mink_with_rerun": goal(med[(True, IKBackend.MINK)], None, Better.HIGHER, "reference"),
+        "mink_without_rerun": goal(med[(False, IKBackend.MINK)], None, Better.HIGHER, "reference"),
+    }
+
+
+def reproduce_wall(quick: bool) -> Goal:
+    """``reproduce`` at its default size with 2 workers."""
+    if quick:
+        return goal(None, 60.0, Better.LOWER, "not run with --quick")
+    from spotting.experiments import run_experiments
+
+    t0 = time.perf_counter()
+    run_experiments((1, 2, 3, 4), jobs=2)
+    return goal(
+        time.perf_counter() - t0,
+        60.0,
+        Better.LOWER,
+        f"run_experiments(defaults of `glove-teleop reproduce`, 2 workers); load {_load():.2f}",
+    )
+
+
+def demo_run(quick: bool) -> dict[str, Goal]:
+    """A fresh ``glove-teleop demo`` (training included) in a subprocess: wall time, peak RSS."""
+    import importlib.util
+
+    if importlib.util.find_spec("teleop.cli.demo") is None:
+        why = "no `demo` subcommand in this build (teleop.cli.demo is not importable)"
+        return {
+            "wall_s": goal(None, 60.0, Better.LOWER, why),
+            "peak_rss_mb": goal(None, 600.0, Better.LOWER, why),
+        }
+    if quick:
+        return {
+            "wall_s": goal(None, 60.0, Better.LOWER, "not run with --quick"),
+            "peak_rss_mb": goal(None, 600.0, Better.LOWER, "not run with --quick"),
+        }
+    child = (
+        "import resource, sys\n"
+        "from teleop.cli.main import main\n"
+        "rc = main(['demo', '--quiet'])\n"
+        "r = resource.getrusage\n"
+        "print('PEAK_RSS_KB', max(r(resource.RUSAGE_SELF).ru_maxrss,"
+        " r(resource.RUSAGE_CHILDREN).ru_maxrss))\n"
+        "sys.exit(rc)\n"
+    )
+    with tempfile.TemporaryDirectory() as d:
+        t0 = time.perf_counter()
+        done = subprocess.run(
+            [sys.executable, "-c", child], cwd=d, check=True, capture_output=True, text=True
+        )
+        wall = time.perf_counter() - t0
+    line = [x for x in done.stdout.splitlines() if x.startswith("PEAK_RSS_KB")][-1]
+    rss_mb = float(line.split()[1]) / 1024.0
+    note = f"`glove-teleop demo --quiet` in a fresh temp dir; load {_load():.2f}"
+    return {
+        "wall_s": goal(wall, 60.0, Better.LOWER, note),
+        "peak_rss_mb": goal(rss_mb, 600.0, Better.LOWER, note + "; peak RSS of the child"),
+    }
+
+
+def machine() -> dict[str, Any]:
+    """The machine and the versions that produced the figures."""
+    import importlib.metadata as md
+
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+
+    def version(name: str) -> str | None:
+        try:
+            return md.version(name)
+        except md.PackageNotFoundError:
+            return None
+
+    return {
+        "cpu": cpu,
+        "cores": os.cpu_count(),
+        "python": sys.version.split()[0],
+        "numpy": np.__version__,
+        "mujoco": version("mujoco"),
+        "mink": version("mink"),
+        "rerun": version("rerun-sdk"),
+        "platform": platform.platform(),
+        "load_avg_1m_at_start": round(_load(), 2),
+    }
+
+
+def measure_goals(quick: bool, progress: Callable[[str], None] | None = None) -> dict[str, Any]:
+    """Every goal key (see the module docstring); ``quick`` leaves the slow ones ``None``."""
+    say = progress or (lambda _name: None)
+    out: dict[str, Any] = {"machine": machine()}
+    spotter, test = _small_spotter()
+    say("spot latency")
+    out["spot_latency_us"] = spot_latency(spotter, test)
+    say("spot throughput")
+    out["spot_throughput_sps"] = spot_throughput(spotter, test, 3 if quick else 7)
+    say("training")
+    out["train_s"] = train_times(quick)
+    say("real-time factor")
+    out["realtime_factor"] = realtime_factors(spotter, 1 if quick else 3)
+    say("reproduce")
+    out["reproduce_wall_s"] = reproduce_wall(quick)
+    say("demo")
+    out["demo"] = demo_run(quick)
+    return out
+
+
+def missed(goals: dict[str, Any]) -> list[str]:
+    """The names (``key.sub``) of the figures that miss their target."""
+    out = []
+
+    def walk(prefix: str, node: Any) -> None:
+        if isinstance(node, dict) and "passed" in node and "value" in node:
+            if node["passed"] is False:
+                out.append(prefix)
+        elif isinstance(node, dict):
+            for k, v in node.items():
+                walk(f"{prefix}.{k}" if prefix else k, v)
+
+    for key, node in goals.items():
+        if key != "machine":
+            walk(key, node)
+    return out
