@@ -183,7 +183,9 @@ def _replay_file(folder: Path, seconds: float = 60.0) -> Path:
     return rec.save(folder / "replay60.npz")
 
 
-def replay_factor(spotter, replay: Path, folder: Path, *, rerun: bool, backend) -> float:
+def replay_factor(
+    spotter, replay: Path, folder: Path, *, rerun: bool, backend, duration_s: float = 60.0
+) -> float:
     """Simulated seconds per wall second of a 60 s replay through ``Session`` (as
     ``run --glove replay:FILE [--rrd]``)."""
     from glove.io.replay import ReplaySource
@@ -207,7 +209,7 @@ def replay_factor(spotter, replay: Path, folder: Path, *, rerun: bool, backend) 
                 recorder=rec if rerun else None,
             )
             t0 = time.perf_counter()
-            result = session.run(60.0)
+            result = session.run(duration_s)
             wall = time.perf_counter() - t0
     finally:
         source.close()
@@ -223,6 +225,10 @@ def realtime_factors(spotter, reps: int) -> dict[str, Goal]:
     with tempfile.TemporaryDirectory() as d:
         folder = Path(d)
         replay = _replay_file(folder)
+        for rerun in (True, False):  # warm-up: imports, Rerun's first recording, caches
+            replay_factor(
+                spotter, replay, folder, rerun=rerun, backend=IKBackend.FAST, duration_s=5
+            )
         for _ in range(reps):
             for rerun in (True, False):
                 for backend in (IKBackend.FAST, IKBackend.MINK):
