@@ -2,9 +2,10 @@
 
 :func:`measure_goals` returns the JSON keys the performance issue asks for: ``spot_latency_us``,
 ``spot_throughput_sps``, ``train_s`` (:mod:`teleop.bench_training`), ``realtime_factor``,
-``reproduce_wall_s``, ``demo`` and ``machine``. Every figure is a :class:`Goal` dict ``{value, target, better, passed, note}``;
-``value`` is ``None`` when the figure was not measured (``--quick``, or no ``demo`` subcommand),
-and the note says why. :func:`missed` lists the figures that miss their target.
+``reproduce_wall_s``, ``demo`` and ``machine``. Every figure is a :class:`Goal` dict ``{value,
+target, better, passed, note}``; ``value`` is ``None`` when the figure was not measured
+(``--quick``, or no ``demo`` subcommand), and the note says why. :func:`missed` lists the
+figures that miss their target.
 """
 
 from __future__ import annotations
