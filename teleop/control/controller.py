@@ -279,9 +279,9 @@ class JogController:
 
     def _solve(self, p: NDArray, r: NDArray, dt_s: float) -> NDArray | None:
         """Joint velocity [rad/s] towards the TCP pose (p, r), or None when the QP fails."""
-        target = mink.SE3.from_rotation_and_translation(mink.SO3.from_matrix(r), p)
         if self.fast_ik is not None:
-            return self.fast_ik.solve(self.q, target.wxyz_xyz, dt_s)
+            return self.fast_ik.solve(self.q, FastIK.target(p, r), dt_s)
+        target = mink.SE3.from_rotation_and_translation(mink.SO3.from_matrix(r), p)
         self.configuration.update(self.q)
         self.frame_task.set_target(target)
         try:

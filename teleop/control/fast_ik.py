@@ -193,6 +193,15 @@ class FastIK:
             h = self._vel_h[dt] = np.hstack([dt * lim, dt * lim])
         return h
 
+    @staticmethod
+    def target(p: NDArray, r: NDArray) -> NDArray:
+        """The pose (p, r) as mink's ``SE3.from_rotation_and_translation(SO3.from_matrix(r), p)``
+        stores it (wxyz quaternion by ``mju_mat2Quat``, then the position), without the objects."""
+        out = np.empty(7)
+        mujoco.mju_mat2Quat(out[:4], np.ascontiguousarray(r, dtype=np.float64).ravel())
+        out[4:] = p
+        return out
+
     def solve(self, q: NDArray, target_wxyz_xyz: NDArray, dt: float) -> NDArray | None:
         """Joint velocity [rad/s] towards the TCP pose ``target_wxyz_xyz`` (wxyz quaternion, then
         position), from joint angles ``q``; ``None`` when the QP has no solution (mink's

@@ -49,7 +49,8 @@ def test_fast_path_equals_mink_solve_ik_on_random_states(controllers):
         ref.q = q
         want = ref._solve(p2, r2, dt)
         target = mink.SE3.from_rotation_and_translation(mink.SO3.from_matrix(r2), p2)
-        got = fast.fast_ik.solve(q, target.wxyz_xyz, dt)
+        np.testing.assert_array_equal(FastIK.target(p2, r2), target.wxyz_xyz)
+        got = fast.fast_ik.solve(q, FastIK.target(p2, r2), dt)
         assert (want is None) == (got is None), f"state {i}"
         if want is not None:
             np.testing.assert_array_equal(got, want, err_msg=f"state {i}")
