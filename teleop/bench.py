@@ -308,6 +308,9 @@ def bench_recorder(reps: int) -> BenchResult:
     )
 
 
+REPRODUCE_CASE = "reproduce Tests 1-4 (paper and ours)"
+
+
 def bench_reproduce() -> BenchResult:
     from spotting.experiments import run_experiments
 
@@ -315,7 +318,7 @@ def bench_reproduce() -> BenchResult:
     run_experiments((1, 2, 3, 4), jobs=2)
     s = time.perf_counter() - t0
     return _result(
-        "reproduce Tests 1-4 (paper and ours)",
+        REPRODUCE_CASE,
         "s",
         [s],
         120.0,

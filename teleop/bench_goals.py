@@ -176,16 +176,19 @@ def realtime_factors(spotter, reps: int) -> dict[str, Goal]:
     }
 
 
-def reproduce_wall(quick: bool) -> Goal:
-    """``reproduce`` at its default size with 2 workers."""
+def reproduce_wall(quick: bool, measured_s: float | None = None) -> Goal:
+    """``reproduce`` at its default size with 2 workers (``measured_s``: already timed by the
+    bench's own reproduce case, the same call)."""
     if quick:
         return goal(None, 60.0, Better.LOWER, "not run with --quick")
-    from spotting.experiments import run_experiments
+    if measured_s is None:
+        from spotting.experiments import run_experiments
 
-    t0 = time.perf_counter()
-    run_experiments((1, 2, 3, 4), jobs=2)
+        t0 = time.perf_counter()
+        run_experiments((1, 2, 3, 4), jobs=2)
+        measured_s = time.perf_counter() - t0
     return goal(
-        time.perf_counter() - t0,
+        measured_s,
         60.0,
         Better.LOWER,
         f"run_experiments(defaults of `glove-teleop reproduce`, 2 workers); load {_load():.2f}",
@@ -263,8 +266,14 @@ def machine() -> dict[str, Any]:
     }
 
 
-def measure_goals(quick: bool, progress: Callable[[str], None] | None = None) -> dict[str, Any]:
-    """Every goal key (see the module docstring); ``quick`` leaves the slow ones ``None``."""
+def measure_goals(
+    quick: bool,
+    progress: Callable[[str], None] | None = None,
+    *,
+    reproduce_s: float | None = None,
+) -> dict[str, Any]:
+    """Every goal key (see the module docstring); ``quick`` leaves the slow ones ``None``;
+    ``reproduce_s``: the reproduction's wall time when the caller has just measured it."""
     say = progress or (lambda _name: None)
     out: dict[str, Any] = {"machine": machine()}
     spotter, test = _small_spotter()
@@ -279,7 +288,7 @@ def measure_goals(quick: bool, progress: Callable[[str], None] | None = None) ->
     say("real-time factor")
     out["realtime_factor"] = realtime_factors(spotter, 1 if quick else 3)
     say("reproduce")
-    out["reproduce_wall_s"] = reproduce_wall(quick)
+    out["reproduce_wall_s"] = reproduce_wall(quick, reproduce_s)
     say("demo")
     out["demo"] = demo_run(quick)
     return out

@@ -24,12 +24,17 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from teleop.bench import run_bench
+    from teleop.bench import REPRODUCE_CASE, run_bench
     from teleop.bench_goals import measure_goals, missed
 
     prog = Progress("bench", quiet=args.quiet)
     results = run_bench(quick=args.quick, progress=lambda name: prog.update(0, name))
-    goals = measure_goals(args.quick, progress=lambda name: prog.update(0, name))
+    rep = [r.median for r in results if r.name == REPRODUCE_CASE]
+    goals = measure_goals(
+        args.quick,
+        progress=lambda name: prog.update(0, name),
+        reproduce_s=rep[0] if rep else None,
+    )
     prog.done()
     width = max(len(r.name) for r in results)
     for r in results:

@@ -84,7 +84,9 @@ def test_json_dash_writes_only_the_json_to_stdout(name, files, tmp_path, capsys,
             BenchResult("fast thing", "us", 5.0, (5.0,), 10.0, Better.LOWER, "n")
         ],
     )
-    monkeypatch.setattr(bench_goals, "measure_goals", lambda quick, progress=None: {"machine": {}})
+    monkeypatch.setattr(
+        bench_goals, "measure_goals", lambda quick, progress=None, reproduce_s=None: {"machine": {}}
+    )
     capsys.readouterr()
     if name == "record":
         with CyberGloveEmulator(default_raw(20)) as emu:

@@ -45,7 +45,9 @@ def fake_results(monkeypatch):
         BenchResult("slow thing", "s", 50.0, (50.0,), 10.0, Better.LOWER, "n"),
     ]
     monkeypatch.setattr(bench, "run_bench", lambda quick=False, progress=None: results)
-    monkeypatch.setattr(bench_goals, "measure_goals", lambda quick, progress=None: FAKE_GOALS)
+    monkeypatch.setattr(
+        bench_goals, "measure_goals", lambda quick, progress=None, reproduce_s=None: FAKE_GOALS
+    )
     return results
 
 
@@ -80,7 +82,9 @@ def test_cli_json_has_the_goal_keys_and_exits_1_on_a_missed_goal(monkeypatch, tm
     ok = [BenchResult("fast thing", "us", 5.0, (5.0,), 10.0, Better.LOWER, "n")]
     monkeypatch.setattr(bench, "run_bench", lambda quick=False, progress=None: ok)
     goals = dict(FAKE_GOALS)
-    monkeypatch.setattr(bench_goals, "measure_goals", lambda quick, progress=None: goals)
+    monkeypatch.setattr(
+        bench_goals, "measure_goals", lambda quick, progress=None, reproduce_s=None: goals
+    )
     out = tmp_path / "b.json"
     assert main(["bench", "--quick", "--json", str(out)]) == 0
     doc = json.loads(out.read_text())
