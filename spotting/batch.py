@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from glove.io.recording import Recording
+from spotting.blas_threads import blas_threads
 from spotting.spot_arrays import (
     NONE,
     REJECT_FILTER,
@@ -123,7 +124,7 @@ def run_batch(
     progress: Callable[[int, int], None] | None = None,
 ) -> SpotArrays:
     """The decisions of ``spotter`` for every sample of ``recording``, from a reset (see the module
-    docstring).
+    docstring), on one BLAS thread (44-wide products: more threads only contend).
 
     Args:
         spotter: the trained spotter (its online state is not touched).
@@ -132,6 +133,17 @@ def run_batch(
             the decisions are wanted, as in scoring).
         progress: optional ``progress(done, total)``, called after every chunk.
     """
+    with blas_threads(1):
+        return _run_batch(spotter, recording, outputs=outputs, progress=progress)
+
+
+def _run_batch(
+    spotter: Spotter,
+    recording: Recording,
+    *,
+    outputs: bool = True,
+    progress: Callable[[int, int], None] | None = None,
+) -> SpotArrays:
     t = np.asarray(recording.t, dtype=np.float64)
     angles = np.asarray(recording.angles, dtype=np.float64)
     n = t.size

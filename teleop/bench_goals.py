@@ -81,16 +81,20 @@ def spot_throughput(spotter, test, reps: int) -> Goal:
         source="bench",
         period_s=test.period_s,
     )
+    from spotting.blas_threads import blas_threads
+
     secs = []
-    for _ in range(reps):
-        t0 = time.perf_counter()
-        spotter.run(rec, outputs=False)
-        secs.append(time.perf_counter() - t0)
+    with blas_threads(1):  # as in reproduce's workers; threads only contend on these sizes
+        for _ in range(reps):
+            t0 = time.perf_counter()
+            spotter.run(rec, outputs=False)
+            secs.append(time.perf_counter() - t0)
     return goal(
         n / statistics.median(secs),
         1e6,
         Better.HIGHER,
-        f"Spotter.run(outputs=False) on {n} samples (a simulated stream tiled), median of {reps}; "
+        f"Spotter.run(outputs=False), 1 BLAS thread, on {n} samples (a simulated stream tiled), "
+        f"median of {reps}; "
         f"load {_load():.2f}",
     )
 

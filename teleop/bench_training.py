@@ -63,8 +63,9 @@ def train_times(quick: bool) -> dict[str, dict[str, Goal]]:
 
     Without the compiled inner loop a 10 000-epoch per-pattern run takes ~35 min per test here, so
     the paper algorithm then runs :data:`SAMPLED_EPOCHS` epochs (every epoch costs the same: no
-    early stop) and the figure is scaled to 10 000; the fast trainer's loss to reach is then that of
-    the full-batch backprop (the same update rule, one update per epoch) after 10 000 epochs.
+    early stop) and the figure is scaled to 10 000; the fast trainer's loss to reach is then the
+    lower of that run's and of full-batch backprop's (the same rule, one update per epoch) after
+    10 000 epochs.
     """
     from spotting.blas_threads import blas_threads
     from spotting.mlp import MLP
@@ -95,12 +96,17 @@ def train_times(quick: bool) -> dict[str, dict[str, Goal]]:
                     ref = BackpropMomentum(0.1, 0.1, PAPER_EPOCHS).fit(
                         start.copy(), x, t, np.random.default_rng(SEED)
                     )
-                target_loss = ref.final_loss
+                target_loss = min(ref.final_loss, rep.final_loss)
                 paper_note = (
                     f"NumPy inner loop: {epochs} epochs measured ({rep.seconds:.1f} s), "
                     "scaled to 10 000"
                 )
-                loss_note = "to full-batch backprop's loss after 10 000 epochs"
+                loss_note = (
+                    f"to the lower of per-pattern backprop's loss after {epochs} epochs "
+                    f"({rep.final_loss:.4g}) and full-batch backprop's after 10 000 "
+                    f"({ref.final_loss:.4g}); the 10 000-epoch per-pattern loss needs the "
+                    "compiled loop"
+                )
         with blas_threads(1):
             fast = IRpropPlus(2000, target_loss=target_loss).fit(
                 start.copy(), x, t, np.random.default_rng(SEED)
