@@ -12,7 +12,7 @@ import json
 import pytest
 
 from glove.cyberglove.emulator import CyberGloveEmulator, default_raw
-from teleop import bench
+from teleop import bench, bench_goals
 from teleop.bench import BenchResult, Better
 from teleop.cli.main import build_parser, main
 
@@ -91,6 +91,9 @@ def test_json_dash_writes_only_the_json_to_stdout(
         lambda quick=False, progress=None: [
             BenchResult("fast thing", "us", 5.0, (5.0,), 10.0, Better.LOWER, "n")
         ],
+    )
+    monkeypatch.setattr(
+        bench_goals, "measure_goals", lambda quick, progress=None, reproduce_s=None: {"machine": {}}
     )
     capsys.readouterr()
     if name == "record":
