@@ -1,9 +1,12 @@
-"""The Rerun recorder: every stage's output into one ``.rrd`` file.
+"""The Rerun recorder: every stage's output into one ``.rrd`` file and/or a live viewer.
 
-Nothing is shown or sent over a network: a :class:`Recorder` writes a file (or, with ``path=None``,
-nothing at all, so a session can always call it). Time lines (:mod:`teleop.recording.timelines`):
-``sim_time`` (a duration, seconds of the sample clock) on everything, ``sample`` (the glove sample
-index) on the glove streams. :func:`teleop.recording.reader.read_rrd` reads a file back.
+A :class:`Recorder` writes a file, streams to a viewer
+(:class:`~teleop.recording.sinks.ViewerTarget`), or, with neither, records nothing at all, so a
+session can always call it. Every recording opens with the layout of
+:func:`teleop.recording.blueprint.cell_blueprint` (or the one given). Time lines
+(:mod:`teleop.recording.timelines`): ``sim_time`` (a duration, seconds of the sample clock) on
+everything, ``sample`` (the glove sample index) on the glove streams.
+:func:`teleop.recording.reader.read_rrd` reads a file back.
 
 Entities (``world`` is z up, right-handed, metres), and the method that logs them:
 
@@ -14,6 +17,9 @@ entity                     what                                                 
                            static for bodies welded to the world
 ``world/<body>/<geom>``    the geom's shape, placed by a static ``Transform3D``  ``log_model``
 ``world/tcp``              TCP pose (``Transform3D`` and axes)                   ``log_tcp``
+``world/tcp_path/<k>``     the TCP's path, 10 s a piece (``LineStrips3D``)       ``log_tcp``
+``world/<box>/held``       a frame around the box a weld holds (cleared after)   ``log_bodies``
+``teleop/attached``        ``TextLog``: "holding <box>" / "released <box>"       ``log_bodies``
 ``plots/tcp_pos_m``        TCP x, y, z [m] as scalars                            ``log_tcp``
 ``glove/angles_deg``       22 joint angles [deg]                                 ``log_glove``
 ``glove/button``           button, 0/1                                           ``log_glove``
@@ -26,11 +32,17 @@ entity                     what                                                 
 ``<path>``                 any scalars                                           ``log_scalars``
 =========================  ====================================================  ===============
 
+The text logs record **changes only**: a row when the gesture, candidate, command, status or grip
+differs from the previous one.
+
 Per-tick data is buffered per entity (:mod:`teleop.recording.streams`) and sent with
-``send_columns`` every ``flush_rows`` rows and on :meth:`Recorder.flush`/:meth:`Recorder.close`.
-The file is written under a temporary name and renamed on :meth:`Recorder.close`, so a crash never
-leaves a half ``.rrd`` under the final name; leaving a ``with`` block by an exception discards the
-file. Shapes of the cell come from :mod:`teleop.recording.shapes`.
+``send_columns`` every ``flush_rows`` rows, and all of it is flushed to the file (blocking) once
+every ``flush_every_s`` (1 s) of session time and on :meth:`Recorder.close`. The file is written
+as ``PATH.partial`` and renamed on :meth:`Recorder.close`, so a reader never mistakes a
+half-written file for a finished one. **Durability**: a process killed mid-run (SIGKILL) leaves
+``PATH.partial``, readable up to its last flush, i.e. all but at most about the last second of
+session time; leaving a ``with`` block by an exception discards the file. Shapes of the cell come
+from :mod:`teleop.recording.shapes`.
 """
 
 from __future__ import annotations
@@ -38,7 +50,6 @@ from __future__ import annotations
 import enum
 import logging
 import os
-import weakref
 from collections.abc import Sequence
 from pathlib import Path
 from types import TracebackType
@@ -46,13 +57,17 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 import rerun as rr
+import rerun.blueprint as rrb
 from numpy.typing import ArrayLike, NDArray
 
 from glove.layout import CHANNEL_NAMES
 from teleop.commands import Command
 from teleop.frames import wxyz_to_xyzw
+from teleop.recording.blueprint import cell_blueprint
 from teleop.recording.errors import RecorderError
+from teleop.recording.markers import GripMarker, TcpPath
 from teleop.recording.shapes import BodyLayout, geom_entities
+from teleop.recording.sinks import RecordingSinks, ViewerTarget
 from teleop.recording.streams import BodyStream, Columns, StreamTable
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -68,15 +83,21 @@ log = logging.getLogger(__name__)
 TCP_AXIS_LENGTH_M = 0.08
 """Length of the TCP's drawn axes."""
 
+FLUSH_EVERY_S = 1.0
+"""Seconds of session time between flushes to the file: what a killed process can lose."""
+
 
 class Recorder:
     """Writes a Rerun ``.rrd`` recording of a session.
 
     Args:
-        path: the ``.rrd`` file to write, or ``None`` for a recorder that records nothing.
+        path: the ``.rrd`` file to write, or ``None`` (nothing recorded unless ``viewer`` is live).
         app_id: Rerun application id.
         recording_id: Rerun recording id (random when ``None``); give one to make runs comparable.
         flush_rows: rows buffered per entity before they are sent.
+        flush_every_s: session seconds between flushes to the file (what a kill can lose).
+        viewer: a live viewer to stream to as well (``--connect``, ``--spawn``).
+        blueprint: the layout (default: :func:`~teleop.recording.blueprint.cell_blueprint`).
 
     Raises:
         RecorderError: the folder of ``path`` does not exist, or ``flush_rows`` < 1.
@@ -89,34 +110,47 @@ class Recorder:
         app_id: str = "glove-teleop",
         recording_id: str | None = None,
         flush_rows: int = 4096,
+        flush_every_s: float = FLUSH_EVERY_S,
+        viewer: ViewerTarget | None = None,
+        blueprint: rrb.Blueprint | None = None,
     ) -> None:
         if isinstance(flush_rows, bool) or not isinstance(flush_rows, int) or flush_rows < 1:
             raise RecorderError(f"Recorder: flush_rows must be an integer ≥ 1, got {flush_rows!r}")
+        if not (isinstance(flush_every_s, (int, float)) and 0 < flush_every_s < float("inf")):
+            raise RecorderError(
+                f"Recorder: flush_every_s must be a number of seconds > 0, got {flush_every_s!r}"
+            )
         self._flush_rows = flush_rows
+        self._flush_every_s = float(flush_every_s)
+        self._next_flush_s = self._flush_every_s
         self._streams = StreamTable(self._send, flush_rows)
         self._layout: BodyLayout | None = None
         self._bodies: BodyStream | None = None
         self._static_done: set[str] = set()
+        self._last_text: dict[str, str] = {}
+        self._path = TcpPath()
+        self._grip = GripMarker()
         self.path = None if path is None else Path(path)
+        self._sinks: RecordingSinks | None = None
         self._rec: rr.RecordingStream | None = None
-        if self.path is None:
+        viewer = viewer or ViewerTarget()
+        if self.path is None and not viewer.live:
             return
-        if not self.path.parent.is_dir():
-            raise RecorderError(f"recording {self.path}: folder {self.path.parent} does not exist")
-        if self.path.is_dir():
-            raise RecorderError(f"recording {self.path}: is a folder, expected a file name")
-        self._tmp = self.path.with_name(f".{self.path.name}.{os.getpid()}.{id(self):x}.tmp")
-        self._rec = rr.RecordingStream(app_id, recording_id=recording_id)
-        self._rec.save(self._tmp)
-        # a recorder dropped without close() must not leave its temporary file behind
-        self._finalizer = weakref.finalize(self, _discard_unclosed, self._rec, self._tmp, self.path)
+        self._sinks = RecordingSinks(
+            self.path,
+            viewer=viewer,
+            app_id=app_id,
+            recording_id=recording_id,
+            blueprint=cell_blueprint() if blueprint is None else blueprint,
+        )
+        self._rec = self._sinks.rec
         self._rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
 
     # -- life cycle -------------------------------------------------------------------------------
 
     @property
     def enabled(self) -> bool:
-        """False for ``path=None`` and after :meth:`close`."""
+        """False when nothing is recorded (no file, no viewer) and after :meth:`close`."""
         return self._rec is not None
 
     def __enter__(self) -> Recorder:
@@ -130,22 +164,27 @@ class Recorder:
     ) -> None:
         self.close(discard=exc_type is not None)
 
+    @property
+    def partial_path(self) -> Path | None:
+        """The file being written (``PATH.partial``) while the recording is open, else ``None``."""
+        return self._sinks.partial if self._sinks is not None and self._sinks.open else None
+
     def flush(self) -> None:
-        """Send every buffered row to the file."""
-        if self._rec is None:
+        """Send every buffered row and block until it is in the file (and sent to viewers)."""
+        if self._rec is None or self._sinks is None:
             return
         for stream in self._streams:
             stream.flush()
         if self._bodies is not None:
             self._bodies.flush()
-        self._rec.flush()
+        self._path.flush(self._rec)
+        self._sinks.flush()
 
     def close(self, *, discard: bool = False) -> None:
         """Flush, finish the file and move it to its final name (or delete it when ``discard``)."""
-        rec = self._rec
-        if rec is None or self.path is None:
+        sinks = self._sinks
+        if self._rec is None or sinks is None:
             return
-        self._finalizer.detach()
         flushed = False
         try:
             if not discard:
@@ -153,17 +192,13 @@ class Recorder:
                 flushed = True
         finally:
             self._rec = None
-            published = False
-            try:
-                rec.flush()
-                rec.disconnect()  # closes the file sink
-                if flushed:
-                    os.replace(self._tmp, self.path)
-                    published = True
-            finally:
-                if not published:
-                    self._tmp.unlink(missing_ok=True)
-                    log.warning("recording %s not written (discarded after an error)", self.path)
+            sinks.close(publish=flushed)
+
+    def _clock(self, t: float) -> None:
+        """Session time ``t`` [s] was logged: flush once a second of it has passed."""
+        if t >= self._next_flush_s:
+            self._next_flush_s = (t // self._flush_every_s + 1) * self._flush_every_s
+            self.flush()
 
     # -- the 3D cell ------------------------------------------------------------------------------
 
@@ -193,6 +228,10 @@ class Recorder:
             self._bodies = BodyStream(layout.moving_paths, self._send, self._flush_rows)
         idx = layout.moving
         self._bodies.append(t, data.xpos[idx], data.xquat[idx])  # fancy indexing copies
+        if not self._grip.ready:
+            self._grip.setup(model, layout)
+        self._grip.update(self._rec, t, data.eq_active)
+        self._clock(t)
 
     def log_tcp(self, t: float, pos_m: ArrayLike, quat_wxyz: ArrayLike) -> None:
         """Log the TCP pose: position [m] and orientation (MuJoCo order w, x, y, z) in the world."""
@@ -206,6 +245,8 @@ class Recorder:
             self._static_done.add("world/tcp")
         self._streams.transforms("world/tcp").append(t, pos, wxyz_to_xyzw(quat))
         self._streams.scalars("plots/tcp_pos_m", 3).append(t, pos)
+        self._path.append(t, pos)
+        self._clock(t)
 
     # -- glove, spotter, commands ------------------------------------------------------------------
 
@@ -222,6 +263,7 @@ class Recorder:
         pressed = np.array([1.0 if button else 0.0])
         self._streams.scalars("glove/angles_deg", n, with_sample=True).append(t, angles, int(i))
         self._streams.scalars("glove/button", 1, with_sample=True).append(t, pressed, int(i))
+        self._clock(t)
 
     def log_spot(
         self,
@@ -246,8 +288,8 @@ class Recorder:
             self._streams.scalars("spotting/net2", net2.size).append(t, net2)
         fresh = np.array([1.0 if spot.fresh else 0.0])
         self._streams.scalars("spotting/fresh", 1).append(t, fresh)
-        self._streams.texts("spotting/gesture").append(t, spot.gesture or "", "INFO")
-        self._streams.texts("spotting/candidate").append(t, spot.candidate or "", "DEBUG")
+        self._changed(t, "spotting/gesture", spot.gesture or "", "INFO")
+        self._changed(t, "spotting/candidate", spot.candidate or "", "DEBUG")
 
     def log_command(self, t: float, command: Command) -> None:
         """Log a command (its label) at ``t`` [s]."""
@@ -255,7 +297,7 @@ class Recorder:
             return
         if not isinstance(command, Command):
             raise RecorderError(f"log_command: expected a Command, got {command!r}")
-        self._streams.texts("teleop/command").append(t, command.label, "INFO")
+        self._changed(t, "teleop/command", command.label, "INFO")
 
     def log_status(self, t: float, status: JogStatus) -> None:
         """Log the controller status (its name) at ``t`` [s]; anything but OK is a warning."""
@@ -264,7 +306,7 @@ class Recorder:
         if not isinstance(status, enum.Enum):
             raise RecorderError(f"log_status: expected a JogStatus, got {status!r}")
         level = "INFO" if status.name == "OK" else "WARN"
-        self._streams.texts("teleop/status").append(t, status.name, level)
+        self._changed(t, "teleop/status", status.name, level)
 
     def log_scalars(
         self, t: float, path: str, values: ArrayLike, names: Sequence[str] | None = None
@@ -283,6 +325,12 @@ class Recorder:
         self._streams.scalars(path, v.size).append(t, v)
 
     # -- helpers ----------------------------------------------------------------------------------
+
+    def _changed(self, t: float, entity: str, text: str, level: str) -> None:
+        """A text row on ``entity`` only when ``text`` differs from its last one."""
+        if self._last_text.get(entity) != text:
+            self._streams.texts(entity).append(t, text, level)
+            self._last_text[entity] = text
 
     def _send(self, entity: str, indexes: list[rr.TimeColumn], columns: Columns) -> None:
         if self._rec is not None:
@@ -317,15 +365,6 @@ class Recorder:
             )
         self._static(entity, rr.SeriesLines(names=labels))
         self._static_done.add(entity)
-
-
-def _discard_unclosed(rec: rr.RecordingStream, tmp: Path, path: Path) -> None:
-    try:
-        rec.disconnect()
-    except Exception:  # pragma: no cover - at interpreter exit Rerun may already be gone
-        pass
-    tmp.unlink(missing_ok=True)
-    log.warning("recording %s was never closed: discarded", path)
 
 
 def _vector(v: ArrayLike, n: int, what: str) -> NDArray[np.float64]:

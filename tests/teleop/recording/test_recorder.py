@@ -87,7 +87,9 @@ def test_every_log_method_reads_back(tmp_path, cell):
             rec.log_command(t, Command.X_PLUS if k < 10 else Command.STOP)
             rec.log_status(t, JogStatus.OK if k < 20 else JogStatus.FENCE)
             rec.log_scalars(t, "plots/custom", [k, -k], names=["up", "down"])
-        assert not path.exists()  # written under a temporary name until close
+        assert not path.exists()  # written as PATH.partial until close
+        assert rec.partial_path == tmp_path / "session.rrd.partial"
+        assert rec.partial_path.is_file()
     assert path.is_file()
     assert [p.name for p in tmp_path.iterdir()] == ["session.rrd"]
 
@@ -174,18 +176,20 @@ def test_every_log_method_reads_back(tmp_path, cell):
     assert out["spotting/fresh"]["Scalars:scalars"][:, 0].tolist() == [
         1.0 if k == 5 else 0.0 for k in range(n)
     ]
-    assert [r[0] for r in out["spotting/gesture"]["TextLog:text"]] == [
-        "G2" if k >= 5 else "" for k in range(n)
-    ]
-    assert [r[0] for r in out["spotting/candidate"]["TextLog:text"]] == [
-        "G2" if k >= 3 else "" for k in range(n)
-    ]
+    # text logs: changes only, at the sample of the change
+    gesture = out["spotting/gesture"]
+    assert [r[0] for r in gesture["TextLog:text"]] == ["", "G2"]
+    assert np.allclose(gesture["sim_time"], times[[0, 5]], atol=1e-9)
+    assert [r[0] for r in out["spotting/candidate"]["TextLog:text"]] == ["", "G2"]
+    assert np.allclose(out["spotting/candidate"]["sim_time"], times[[0, 3]], atol=1e-9)
 
     # commands, status (with levels), custom scalars
-    assert [r[0] for r in out["teleop/command"]["TextLog:text"]] == ["X+"] * 10 + ["STOP"] * 13
+    assert [r[0] for r in out["teleop/command"]["TextLog:text"]] == ["X+", "STOP"]
+    assert np.allclose(out["teleop/command"]["sim_time"], times[[0, 10]], atol=1e-9)
     st = out["teleop/status"]
-    assert [r[0] for r in st["TextLog:text"]] == ["OK"] * 20 + ["FENCE"] * 3
-    assert [r[0] for r in st["TextLog:level"]] == ["INFO"] * 20 + ["WARN"] * 3
+    assert [r[0] for r in st["TextLog:text"]] == ["OK", "FENCE"]
+    assert [r[0] for r in st["TextLog:level"]] == ["INFO", "WARN"]
+    assert np.allclose(st["sim_time"], times[[0, 20]], atol=1e-9)
     c = out["plots/custom"]
     assert c["Scalars:scalars"].tolist() == [[k, -k] for k in range(n)]
     assert c["static:SeriesLines:names"] == ["up", "down"]
@@ -211,6 +215,7 @@ def test_log_spot_takes_the_spotters_spot(tmp_path):
     assert out["spotting/net1"]["Scalars:scalars"].shape == (2, 10)
     assert out["spotting/net2"]["Scalars:scalars"].tolist() == [[0.9]]
     assert [r[0] for r in out["spotting/gesture"]["TextLog:text"]] == ["", "G4"]
+    assert out["spotting/candidate"]["TextLog:text"] == [[""], ["G4"]]
 
 
 def test_two_recorders_do_not_mix(tmp_path):
@@ -324,7 +329,7 @@ def test_ten_thousand_ticks_log_in_well_under_a_second(tmp_path):
             t = k * 0.01
             rec.log_bodies(t, model, data)
             rec.log_tcp(t, data.xpos[10], data.xquat[10])
-            rec.log_command(t, Command.X_PLUS)
+            rec.log_command(t, Command.X_PLUS if k % 2 else Command.STOP)  # a change each tick
         logging_s = time.perf_counter() - start
     total_s = time.perf_counter() - start
     print(

@@ -1,0 +1,141 @@
+"""Where a recording goes: an ``.rrd`` file written as ``PATH.partial`` and renamed when finished,
+a running viewer (``--connect``), a viewer started for it (``--spawn``), or several of these.
+
+A file is written under :func:`partial_path` while the recording runs and renamed to its final
+name by :meth:`RecordingSinks.close`, so a reader never mistakes a half-written file for a
+finished one. A process killed mid-run (SIGKILL, power loss) leaves ``PATH.partial``: a valid
+``.rrd`` up to the last flush (it lacks only the footer; ``rerun rrd verify`` and
+:func:`teleop.recording.reader.read_rrd` read it). The blueprint goes to every sink first.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import weakref
+from dataclasses import dataclass
+from pathlib import Path
+
+import rerun as rr
+import rerun.blueprint as rrb
+
+from teleop.recording.errors import RecorderError
+
+__all__ = ["PARTIAL_SUFFIX", "SPAWN_PORT", "RecordingSinks", "ViewerTarget", "partial_path"]
+
+log = logging.getLogger(__name__)
+
+PARTIAL_SUFFIX = ".partial"
+"""Appended to a recording's file name while it is being written."""
+
+SPAWN_PORT = 9876
+"""The port of a viewer started by ``--spawn`` (Rerun's default)."""
+
+
+def partial_path(path: str | os.PathLike[str]) -> Path:
+    """The name a recording has while it is written: ``session.rrd`` → ``session.rrd.partial``."""
+    p = Path(path)
+    return p.with_name(p.name + PARTIAL_SUFFIX)
+
+
+@dataclass(frozen=True)
+class ViewerTarget:
+    """A live viewer to stream to, besides or instead of a file.
+
+    Attributes:
+        connect: a gRPC URL of a running viewer or server (``rerun+http://HOST:PORT/proxy``), or
+            ``None``.
+        spawn: start a native viewer on :data:`SPAWN_PORT` and stream to it.
+    """
+
+    connect: str | None = None
+    spawn: bool = False
+
+    @property
+    def live(self) -> bool:
+        return self.connect is not None or self.spawn
+
+
+class RecordingSinks:
+    """One Rerun recording stream and the sinks it writes to.
+
+    Args:
+        path: the ``.rrd`` file (written as ``path.partial`` until :meth:`close`), or ``None``.
+        viewer: live viewers to stream to as well.
+        app_id, recording_id: Rerun's application and recording ids.
+        blueprint: the layout, sent first to every sink (embedded in the file).
+
+    Raises:
+        RecorderError: the folder of ``path`` does not exist, or ``path`` is a folder.
+    """
+
+    def __init__(
+        self,
+        path: str | os.PathLike[str] | None,
+        *,
+        viewer: ViewerTarget | None = None,
+        app_id: str = "glove-teleop",
+        recording_id: str | None = None,
+        blueprint: rrb.Blueprint | None = None,
+    ) -> None:
+        self.path = None if path is None else Path(path)
+        self.partial = None if self.path is None else partial_path(self.path)
+        viewer = viewer or ViewerTarget()
+        if self.path is not None:
+            if not self.path.parent.is_dir():
+                raise RecorderError(
+                    f"recording {self.path}: folder {self.path.parent} does not exist"
+                )
+            if self.path.is_dir():
+                raise RecorderError(f"recording {self.path}: is a folder, expected a file name")
+        self.rec = rr.RecordingStream(app_id, recording_id=recording_id)
+        sinks: list[rr.FileSink | rr.GrpcSink] = []
+        if self.partial is not None:
+            sinks.append(rr.FileSink(str(self.partial)))
+        if viewer.spawn:
+            self.rec.spawn(port=SPAWN_PORT, connect=False)
+            sinks.append(rr.GrpcSink(f"rerun+http://127.0.0.1:{SPAWN_PORT}/proxy"))
+        if viewer.connect is not None:
+            sinks.append(rr.GrpcSink(viewer.connect))
+        # the default blueprint goes into the file (a Blueprint store) and to every viewer
+        self.rec.set_sinks(*sinks, default_blueprint=blueprint)
+        self._open = True
+        # dropped without close(): the partial file is removed, never published
+        self._finalizer = weakref.finalize(self, _discard, self.rec, self.partial, self.path)
+
+    @property
+    def open(self) -> bool:
+        return self._open
+
+    def flush(self) -> None:
+        """Block until everything logged so far is in the file (and sent to the viewers)."""
+        if self._open:
+            self.rec.flush()
+
+    def close(self, *, publish: bool = True) -> None:
+        """Finish the file and rename it to its final name (``publish``), or delete it."""
+        if not self._open:
+            return
+        self._open = False
+        self._finalizer.detach()
+        published = False
+        try:
+            self.rec.flush()
+            self.rec.disconnect()  # closes the file sink: writes the footer
+            if publish and self.partial is not None and self.path is not None:
+                os.replace(self.partial, self.path)
+                published = True
+        finally:
+            if not published and self.partial is not None:
+                self.partial.unlink(missing_ok=True)
+                log.warning("recording %s not written (discarded after an error)", self.path)
+
+
+def _discard(rec: rr.RecordingStream, partial: Path | None, path: Path | None) -> None:
+    try:
+        rec.disconnect()
+    except Exception:  # pragma: no cover - at interpreter exit Rerun may already be gone
+        pass
+    if partial is not None:
+        partial.unlink(missing_ok=True)
+        log.warning("recording %s was never closed: discarded", path)
