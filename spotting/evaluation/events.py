@@ -28,6 +28,8 @@ class HoldOutcome:
         spurious_switches: reports starting inside the hold beyond the one expected.
         user: user id of the hold's first sample.
         approach_insertions: insertions in the stretch between the previous hold and this one.
+        reported_at: sample index of the first report of ``reported`` in the hold (substitutions
+            only, where the metrics count it), else ``None``.
     """
 
     gesture: str
@@ -39,6 +41,7 @@ class HoldOutcome:
     spurious_switches: int = 0
     user: int = 0
     approach_insertions: int = 0
+    reported_at: int | None = None
 
     @property
     def trial_ok(self) -> bool:

@@ -335,15 +335,16 @@ def stream_metrics(
                 )
             )
         else:
-            other = seg[seg != _NONE]
-            if other.size:
+            wrong = np.flatnonzero(seg != _NONE)
+            if wrong.size:
                 holds.append(
                     HoldOutcome(
                         gesture=names[g],
                         start=s,
                         stop=e,
                         outcome=Outcome.SUBSTITUTION,
-                        reported=names[int(other[0])],
+                        reported=names[int(seg[wrong[0]])],
+                        reported_at=s + int(wrong[0]),
                         spurious_switches=n_starts,
                         user=int(user[s]),
                     )

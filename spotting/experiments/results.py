@@ -7,6 +7,7 @@ from typing import Any
 
 from spotting.config import SpotterConfig
 from spotting.evaluation.stream_metrics import StreamMetrics
+from spotting.evaluation.trace import StreamTrace
 from spotting.experiments.paper_tests import TestSpec
 
 
@@ -23,6 +24,8 @@ class ConfigResult:
             (Table II).
         computational_time_s: mean measured training time per user's spotter [s] (Table II).
         spotting_us_per_sample: measured decision time per glove sample [µs].
+        traces: user id → that user's scored test stream, sample by sample (only when
+            :func:`~spotting.experiments.runner.run_experiments` ran with ``traces=True``).
     """
 
     name: str
@@ -32,6 +35,7 @@ class ConfigResult:
     training_time_s: float
     computational_time_s: float
     spotting_us_per_sample: float
+    traces: dict[int, StreamTrace] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
         """This configuration's entry of the ``reproduce --json`` document."""

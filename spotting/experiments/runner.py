@@ -36,6 +36,7 @@ from spotting.blas_threads import blas_threads
 from spotting.config import SpotterConfig
 from spotting.errors import SpottingError
 from spotting.evaluation.stream_metrics import StreamMetrics, stream_metrics
+from spotting.evaluation.trace import StreamTrace
 from spotting.experiments.calibration import calibrated_sim
 from spotting.experiments.paper_tests import (
     CONFIG_NAMES,
@@ -74,6 +75,8 @@ class UserOutcome:
     computational_time_s: float
     spotting_s: float
     n_samples: int
+    trace: StreamTrace | None = None
+    """The scored test stream sample by sample (with ``traces=True`` only)."""
 
 
 def run_user(
@@ -85,8 +88,12 @@ def run_user(
     *,
     seed: int = 0,
     overrides: Sequence[tuple[str, str, Any]] = (),
+    trace: bool = False,
 ) -> UserOutcome:
-    """Train user ``ud``'s spotter with configuration ``name``; score it on the user's test."""
+    """Train user ``ud``'s spotter with configuration ``name``; score it on the user's test.
+
+    With ``trace`` the outcome keeps the test stream's :class:`StreamTrace` (outputs and errors).
+    """
     cfg = spotter_config(
         spec, name, seed=derive_seed(seed, spec.number, user_index, 3), overrides=overrides
     )
@@ -95,12 +102,23 @@ def run_user(
     t0 = time.perf_counter()
     spots = spotter.run(ud.test)
     spot_s = time.perf_counter() - t0
+    metrics = stream_metrics(ud.test, spots, gestures=gestures)
+    kept = None
+    if trace:
+        kept = StreamTrace.of(
+            ud.test,
+            spots,
+            metrics,
+            gesture_classes=spotter.gesture_classes,
+            nongesture_classes=spotter.nongesture_classes,
+        )
     return UserOutcome(
         test=spec.number,
         config=name,
         user_index=user_index,
         user_id=ud.user_id,
-        metrics=stream_metrics(ud.test, spots, gestures=gestures),
+        metrics=metrics,
+        trace=kept,
         spotter_config=cfg,
         training_time_s=sum(demonstration_time_s(r) for r in recordings),
         computational_time_s=float(summary.seconds),
@@ -131,7 +149,9 @@ def _user_data(gesture_set: str, settings: ExperimentSettings, u: int) -> UserDa
     return _DATA_CACHE[key]
 
 
-def _job(number: int, name: str, u: int, settings: ExperimentSettings) -> UserOutcome:
+def _job(
+    number: int, name: str, u: int, settings: ExperimentSettings, traces: bool = False
+) -> UserOutcome:
     """One unit of work (also the worker function of the process pool)."""
     with blas_threads(1):
         spec = TESTS[number]
@@ -144,6 +164,7 @@ def _job(number: int, name: str, u: int, settings: ExperimentSettings) -> UserOu
             gestures_of(spec.gesture_set),
             seed=settings.seed,
             overrides=settings.spotter_overrides,
+            trace=traces,
         )
         log.info(
             "test %d %s user %d: RR %.2f %%, %d insertions, training %.1f s",
@@ -165,6 +186,7 @@ def _collect(name: str, outs: list[UserOutcome]) -> ConfigResult:
         spotter_config=outs[-1].spotter_config,
         metrics=StreamMetrics.combine([o.metrics for o in outs]),
         per_user={o.user_id: o.metrics for o in outs},
+        traces={o.user_id: o.trace for o in outs if o.trace is not None},
         training_time_s=float(np.mean([o.training_time_s for o in outs])),
         computational_time_s=float(np.mean([o.computational_time_s for o in outs])),
         spotting_us_per_sample=1e6
@@ -180,12 +202,15 @@ def run_experiments(
     configs: Sequence[str] = CONFIG_NAMES,
     progress: ProgressFn | None = None,
     jobs: int = 1,
+    traces: bool = False,
 ) -> dict[int, TestResult]:
     """Run the given tests for the given configurations; returns test number → :class:`TestResult`.
 
     Every (test, configuration, user) is one job: simulate (or reuse) the user's sessions, train,
     spot, score. With ``jobs`` > 1 the jobs run in that many worker processes (spawned, each
-    single-threaded BLAS), longest first; the results do not depend on ``jobs``.
+    single-threaded BLAS), longest first; the results do not depend on ``jobs``. With
+    ``traces`` every :class:`ConfigResult` keeps each user's scored test stream
+    (:attr:`ConfigResult.traces`, for recording it).
     """
     settings = settings or ExperimentSettings()
     bad = [t for t in tests if t not in TESTS]
@@ -216,7 +241,7 @@ def run_experiments(
 
     if jobs == 1 or len(work) == 1:
         for n, c, u in work:
-            note(_job(n, c, u, settings))
+            note(_job(n, c, u, settings, traces))
     else:
         import multiprocessing
         import os
@@ -230,7 +255,7 @@ def run_experiments(
             with ProcessPoolExecutor(
                 max_workers=min(jobs, len(work)), mp_context=multiprocessing.get_context("spawn")
             ) as pool:
-                futures = [pool.submit(_job, n, c, u, settings) for n, c, u in work]
+                futures = [pool.submit(_job, n, c, u, settings, traces) for n, c, u in work]
                 for f in as_completed(futures):
                     note(f.result())
         finally:

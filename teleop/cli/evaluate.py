@@ -90,6 +90,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="N",
         help="UC2017: seed (default: %(default)s)",
     )
+    parser.add_argument(
+        "--rrd",
+        type=Path,
+        metavar="PATH",
+        help="--model/--data: write a Rerun recording of every stream file (truth, both nets, "
+        "spots, one log entry per error) on the 'sample' time line",
+    )
     add_common(parser, json_out=True, quiet=True)
 
 
@@ -100,7 +107,11 @@ def run(args: argparse.Namespace) -> int:
                 "--uc2017 trains its own nets: give either --uc2017 CSV or "
                 "--model MODEL --data FILE..."
             )
+        if args.rrd is not None:
+            raise UsageError("--rrd records --model/--data streams; UC2017 snapshots have none")
         return _run_uc2017(args)
+    if args.rrd is not None and not args.rrd.parent.is_dir():
+        raise UsageError(f"--rrd {args.rrd}: folder {args.rrd.parent} does not exist")
     if args.model is None or not args.data:
         raise UsageError("expected --model MODEL --data FILE... (or --uc2017 CSV --protocol louo)")
     return _run_model(args)
@@ -109,7 +120,7 @@ def run(args: argparse.Namespace) -> int:
 def _run_model(args: argparse.Namespace) -> int:
     import time
 
-    from spotting.evaluation import StreamMetrics, static_metrics, stream_metrics
+    from spotting.evaluation import StreamMetrics, StreamTrace, static_metrics, stream_metrics
     from spotting.features import FeatureExtractor
     from spotting.spotter import Spotter
     from spotting.training.nongestures import named_nongesture_classes
@@ -121,6 +132,7 @@ def _run_model(args: argparse.Namespace) -> int:
     streams: list[StreamMetrics] = []
     per_file: dict[str, dict[str, object]] = {}
     n_push, t_push = 0, 0.0
+    traces: dict[str, StreamTrace] = {}
     for path, rec in zip(args.data, recordings, strict=True):
         if not rec.has_truth:
             raise UsageError(f"{path}: has no ground truth (labels/phases) to evaluate against")
@@ -143,6 +155,14 @@ def _run_model(args: argparse.Namespace) -> int:
             n_push += len(rec)
             stream = stream_metrics(rec, spots, gestures=spotter.gesture_classes)
             streams.append(stream)
+            if args.rrd is not None:
+                traces[_stream_name(path, traces)] = StreamTrace.of(
+                    rec,
+                    spots,
+                    stream,
+                    gesture_classes=spotter.gesture_classes,
+                    nongesture_classes=spotter.nongesture_classes,
+                )
             per_file[str(path)] = {"kind": "stream", **stream.to_dict()}
         bar.update(1, path.name)
     bar.done()
@@ -176,9 +196,28 @@ def _run_model(args: argparse.Namespace) -> int:
             f"spurious switches {d['spurious_switches']}; {result['push_us']:.1f} us per push "
             f"over {n_push} samples"
         )
+    if args.rrd is not None:
+        if not traces:
+            raise UsageError("--rrd: no stream file among --data (snapshot files are not recorded)")
+        from teleop.recording.experiment import write_experiment
+
+        write_experiment(args.rrd, traces, recording_id=f"evaluate-{Path(args.model).stem}")
+        result["rrd"] = str(args.rrd)
+        print(f"recording: {args.rrd} ({len(traces)} stream(s))")
     if args.json:
         write_json(args.json, result)
     return 0
+
+
+def _stream_name(path: Path, taken: dict) -> str:
+    """An entity prefix for a data file: its stem, with a number when two files share it."""
+    from teleop.recording.experiment import stream_prefix
+
+    name = stream_prefix(path.stem)
+    k = 2
+    while name in taken:
+        name, k = stream_prefix(f"{path.stem}-{k}"), k + 1
+    return name
 
 
 def _run_uc2017(args: argparse.Namespace) -> int:

@@ -5,9 +5,14 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from pathlib import Path
+from typing import TYPE_CHECKING
 
 from teleop.cli import common
 from teleop.cli.common import UsageError
+
+if TYPE_CHECKING:  # pragma: no cover
+    from spotting.experiments import TestResult
 
 HELP = "the paper's Tests 1-4 on the simulated glove: Tables II and III beside the paper's values"
 DESCRIPTION = (
@@ -113,6 +118,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="N",
         help="worker processes (default: 2, the machine's cores; 1 = in this process)",
     )
+    parser.add_argument(
+        "--rrd",
+        type=Path,
+        metavar="DIR",
+        help="write a Rerun recording per test, DIR/test<N>.rrd: every configuration's and "
+        "user's test stream on the 'sample' time line with the truth, both nets, the spots and "
+        "one log entry per error",
+    )
     common.add_common(parser, json_out=True)
 
 
@@ -141,6 +154,9 @@ def _sim_overrides(items: list[str], flag: str = "--sim") -> dict[str, object]:
 def run(args: argparse.Namespace) -> int:
     from spotting import experiments
 
+    if args.rrd is not None and not args.rrd.is_dir():
+        raise UsageError(f"--rrd {args.rrd}: no such folder (expected a folder for the files)")
+
     overrides = _sim_overrides(args.sim)
     sim = experiments.calibrated_sim(**overrides)
     spotter_overrides = []
@@ -168,7 +184,11 @@ def run(args: argparse.Namespace) -> int:
         configs=args.configs,
         progress=lambda note: progress.update(1, note),
         jobs=args.jobs,
+        traces=args.rrd is not None,
     )
+    if args.rrd is not None:
+        for path in write_recordings(results, args.rrd, seed=settings.seed):
+            print(f"recording: {path}", file=sys.stderr)
     wall = time.perf_counter() - t0
     progress.done(f"{wall:.1f} s")
     print(experiments.format_table_ii(results))
@@ -186,3 +206,20 @@ def run(args: argparse.Namespace) -> int:
         common.write_json(args.json, doc)
     sys.stdout.flush()
     return 0
+
+
+def write_recordings(results: dict[int, TestResult], folder: Path, *, seed: int) -> list[Path]:
+    """One ``.rrd`` per test in ``folder`` (``test<N>.rrd``): a stream per configuration and user."""
+    from teleop.recording.experiment import stream_prefix, write_experiment
+
+    paths = []
+    for n, res in results.items():
+        streams = {
+            stream_prefix(config, f"user{user}"): trace
+            for config, cr in res.results.items()
+            for user, trace in sorted(cr.traces.items())
+        }
+        path = folder / f"test{n}.rrd"
+        write_experiment(path, streams, recording_id=f"reproduce-test{n}-seed{seed}")
+        paths.append(path)
+    return paths

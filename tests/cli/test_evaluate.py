@@ -188,3 +188,29 @@ def test_snapshot_recordings_get_static_accuracy_with_open_set_rates(tmp_path, c
     assert (
         doc["recognised"] > 80.0 and doc["false_accept"] < 20.0
     )  # training data: well separated classes
+
+
+def test_evaluate_rrd_logs_every_error_at_the_sample_the_metrics_counted_it(files, tmp_path):
+    from glove.io.recording import Recording
+    from spotting.evaluation import error_events, stream_metrics
+    from spotting.spotter import Spotter
+    from teleop.recording import read_rrd
+
+    _, test, model = files
+    rrd = tmp_path / "eval.rrd"
+    assert main(["evaluate", "--model", str(model), "--data", str(test), "--rrd", str(rrd)]) == 0
+    spotter = Spotter.load(model)
+    rec = Recording.load(test)
+    events = error_events(stream_metrics(rec, spotter.run(rec), gestures=spotter.gesture_classes))
+    assert events  # a 3-demonstration model makes errors
+    out = read_rrd(rrd)
+    logged = out["test/errors"]
+    assert logged["sample"].tolist() == [e.index for e in events]
+    assert [r[0] for r in logged["TextLog:text"]] == [e.describe() for e in events]
+
+
+def test_evaluate_rrd_into_a_missing_folder_fails_before_running(files, tmp_path, capsys):
+    _, test, model = files
+    bad = tmp_path / "nope" / "x.rrd"
+    assert main(["evaluate", "--model", str(model), "--data", str(test), "--rrd", str(bad)]) == 2
+    assert "folder" in capsys.readouterr().err

@@ -181,3 +181,35 @@ def test_a_spotter_override_changes_only_the_configuration_it_names(tmp_path, ca
         0.9,
         experiments.spotter_config(spec, "ours").epochs,
     )
+
+
+def test_reproduce_rrd_writes_one_verified_file_per_test(tmp_path, capsys):
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from teleop.recording import read_rrd
+
+    out_json = tmp_path / "r.json"
+    argv = ["reproduce", "--tests", "1,3", "--reps", "1", "--users", "1", "--train-reps", "3"]
+    rc = main([*argv, "--configs", "ours", "--rrd", str(tmp_path), "--json", str(out_json)])
+    assert rc == 0
+    assert sorted(p.name for p in tmp_path.glob("*.rrd")) == ["test1.rrd", "test3.rrd"]
+    assert not list(tmp_path.glob("*.partial"))
+    rerun = Path(sys.executable).with_name("rerun")
+    for name in ("test1.rrd", "test3.rrd"):
+        verify = subprocess.run([str(rerun), "rrd", "verify", str(tmp_path / name)])
+        assert verify.returncode == 0
+    doc = json.loads(out_json.read_text())
+    out = read_rrd(tmp_path / "test1.rrd")
+    errors = out.get("ours/user1/errors", {}).get("TextLog:text", [])
+    t1 = doc["tests"]["1"]["ours"]
+    assert len(errors) == t1["substitutions"] + t1["insertions"] + t1["deletions"]
+    assert "G5→G6 transition" in [r[0] for r in out["ours/user1/truth/label"]["TextLog:text"]]
+    assert out["ours/user1/glove/angles_deg"]["sample"][-1] > 100
+
+
+def test_reproduce_rrd_needs_an_existing_folder(tmp_path, capsys):
+    rc = main(["reproduce", "--tests", "1", "--rrd", str(tmp_path / "nope")])
+    assert rc == 2
+    assert "--rrd" in capsys.readouterr().err
