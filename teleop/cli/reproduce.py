@@ -209,7 +209,8 @@ def run(args: argparse.Namespace) -> int:
 
 
 def write_recordings(results: dict[int, TestResult], folder: Path, *, seed: int) -> list[Path]:
-    """One ``.rrd`` per test in ``folder`` (``test<N>.rrd``): a stream per configuration and user."""
+    """One ``.rrd`` per test in ``folder`` (``test<N>.rrd``), a stream per configuration and
+    user."""
     from teleop.recording.experiment import stream_prefix, write_experiment
 
     paths = []

@@ -1,4 +1,4 @@
-"""Experiment recordings: a scored stream written to an .rrd and read back, errors at their samples."""
+"""Experiment recordings: a scored stream written to an .rrd, read back, errors at their samples."""
 
 from __future__ import annotations
 
