@@ -6,7 +6,7 @@ import argparse
 import sys
 import time
 
-from teleop.cli import common
+from teleop.cli import common, live
 from teleop.cli.common import UsageError
 
 HELP = (
@@ -18,7 +18,9 @@ DESCRIPTION = (
     "(motion commands arrive once per 15 ms glove sample, one-shot commands SAVE_POSE, VACUUM_ON "
     "and VACUUM_OFF fire once; NONE sends nothing). The control loop runs at 100 Hz with 2 ms "
     "physics. Prints a one-line summary; --json writes every control tick (t, command, status, "
-    "tcp_pos, tcp_quat [w,x,y,z], q, attached) and a summary; --rrd writes a Rerun recording."
+    "tcp_pos, tcp_quat [w,x,y,z], q, attached) and a summary; --rrd writes a Rerun recording, "
+    "--spawn/--connect stream it to a viewer, --viewer mujoco shows MuJoCo's viewer, --video "
+    "renders an MP4."
 )
 
 MAX_SCRIPT_S = 600.0
@@ -48,10 +50,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="tool rotation speed (default and limit: JogConfig's)",
     )
     parser.add_argument("--rrd", metavar="PATH", help="write a Rerun recording here")
+    live.add_live_arguments(parser)
     common.add_common(parser, json_out=True)
 
 
 def run(args: argparse.Namespace) -> int:
+    live.prepare_offscreen(args)  # before mujoco is imported
     from teleop.commands.script import parse_command_script, script_duration_s
 
     entries = parse_command_script(args.commands)
@@ -66,7 +70,7 @@ def run(args: argparse.Namespace) -> int:
         )
     from teleop.control.config import JogConfig
     from teleop.control.script_runner import run_script
-    from teleop.recording import Recorder
+    from teleop.sim.cell import Cell
 
     given = (
         ("mode", args.mode),
@@ -75,18 +79,28 @@ def run(args: argparse.Namespace) -> int:
     )
     config = JogConfig(**{k: v for k, v in given if v is not None})
     progress = common.Progress("jog", quiet=args.quiet)
-    wall = time.perf_counter()
-    with Recorder(args.rrd) as rec:
+    cell = Cell()
+    # the recorder first: it checks --spawn/--viewer's display before any work
+    with live.recorder_for(args, args.rrd) as rec, live.Extras(args, cell) as extras:
+
+        def on_tick(k: int, n: int) -> None:
+            progress.update()
+            extras.after_tick()
+
+        wall = time.perf_counter()
         result = run_script(
             entries,
             config=config,
-            recorder=rec if args.rrd else None,
-            on_tick=lambda k, n: progress.update(),
+            cell=cell,
+            recorder=rec if rec.enabled else None,
+            on_tick=on_tick,
         )
-    wall = time.perf_counter() - wall
+        wall = time.perf_counter() - wall
     progress.done()
     doc = result.to_json_dict()
     doc["summary"]["wall_time_s"] = wall
+    if extras.video is not None:
+        doc["summary"]["video"] = {"path": str(args.video), "frames": extras.video.writer.frames}
     if args.json is not None:
         common.write_json(args.json, doc)
     s = doc["summary"]

@@ -7,7 +7,7 @@ import math
 import sys
 from pathlib import Path
 
-from teleop.cli import common
+from teleop.cli import common, live
 from teleop.cli.common import TaskFailed, UsageError
 
 HELP = (
@@ -26,7 +26,8 @@ DESCRIPTION = (
     f"{DEFAULT_GESTURES!r}); replay:FILE replays a recording as fast as the CPU allows; "
     "serial:PORT reads a CyberGlove II at its own pace (Ctrl-C ends it). The glove's sample clock "
     "drives the 100 Hz control loop. Prints a one-line summary; --json writes the session result, "
-    "--rrd a Rerun recording."
+    "--rrd a Rerun recording; --spawn/--connect stream it to a Rerun viewer, --viewer mujoco "
+    "shows MuJoCo's viewer, --video renders an MP4."
 )
 
 MAX_SIM_S = 600.0
@@ -122,6 +123,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--seed", type=common.non_negative_int, default=0, help="--glove sim: seed (default 0)"
     )
+    live.add_live_arguments(parser)
     common.add_common(parser, json_out=True)
 
 
@@ -170,6 +172,8 @@ def _tick(progress: common.Progress, total: int | None) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    live.prepare_offscreen(args)  # before mujoco is imported
+    live.viewer_target(args)  # a window without a display fails before any work
     if args.rrd is not None and not args.rrd.parent.is_dir():
         raise UsageError(f"--rrd {args.rrd}: folder {args.rrd.parent} does not exist")
 
@@ -188,7 +192,6 @@ def run(args: argparse.Namespace) -> int:
     try:
         from teleop.control.config import JogConfig
         from teleop.control.controller import JogController
-        from teleop.recording import Recorder
         from teleop.session import Session
         from teleop.sim.cell import Cell
 
@@ -196,10 +199,13 @@ def run(args: argparse.Namespace) -> int:
         config = JogConfig() if args.mode is None else JogConfig(mode=args.mode)
         controller = JogController(cell, config)
         progress = common.Progress("run", quiet=args.quiet)
-        with Recorder(args.rrd) as rec:
+        # the recorder first: it checks --spawn/--viewer's display before any work
+        with live.recorder_for(args, args.rrd) as rec, live.Extras(args, cell) as extras:
             session = Session(
-                source, spotter, cmap, controller, cell, recorder=rec if args.rrd else None
+                source, spotter, cmap, controller, cell, recorder=rec if rec.enabled else None
             )
+            if extras.active:
+                session.loop.add_listener(lambda state: extras.after_tick())
             try:
                 result = session.run(
                     args.duration, progress=lambda n, total: _tick(progress, total)

@@ -1,0 +1,135 @@
+"""Live viewing and video: ``--connect`` to a real Rerun server on loopback, ``--spawn`` and
+``--viewer mujoco`` without a display, ``--video`` to an MP4 and without its extra."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from teleop.cli.live import connect_url
+from teleop.cli.main import main
+from teleop.recording import read_rrd
+
+ROOT = Path(__file__).resolve().parents[2]
+RERUN = Path(sys.executable).with_name("rerun")
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def test_connect_addresses():
+    assert connect_url("9877") == "rerun+http://127.0.0.1:9877/proxy"
+    assert connect_url("viewer.local:9000") == "rerun+http://viewer.local:9000/proxy"
+    url = "rerun+http://127.0.0.1:9876/proxy"
+    assert connect_url(url) == url
+    for bad in ("nope", "host:99999", "a/b:1"):
+        with pytest.raises(argparse.ArgumentTypeError, match="expected rerun"):
+            connect_url(bad)
+
+
+@pytest.mark.parametrize("sub", ["jog", "run"])
+@pytest.mark.parametrize("flag", [["--spawn"], ["--viewer", "mujoco"]])
+def test_windows_without_a_display_fail_with_one_line(sub, flag, tmp_path, capsys, monkeypatch):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    if sub == "jog":
+        argv = ["jog", "--commands", "X+ 0.2", *flag, "--rrd", str(tmp_path / "x.rrd")]
+    else:
+        model = tmp_path / "m.npz"
+        model.write_bytes(b"")  # never read: the display is checked first
+        argv = ["run", "--glove", "sim", "--model", str(model), *flag]
+    rc = main(argv)
+    err = capsys.readouterr().err
+    assert rc == 2 and err.count("\n") == 1
+    assert f"{' '.join(flag)}: no display (DISPLAY and WAYLAND_DISPLAY are unset)" in err
+    assert [p.name for p in tmp_path.iterdir()] == (["m.npz"] if sub == "run" else [])
+
+
+def test_jog_connect_streams_the_session_and_its_blueprint_to_a_rerun_server(tmp_path):
+    port = _free_port()
+    saved = tmp_path / "received.rrd"
+    env = dict(os.environ, RERUN_ANALYTICS="false")
+    server = subprocess.Popen(
+        [str(RERUN), "--bind", "127.0.0.1", "--port", str(port), "--save", str(saved)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        env=env,
+    )
+    try:
+        deadline = time.monotonic() + 30
+        while True:  # wait for the server to listen
+            with socket.socket() as s:
+                if s.connect_ex(("127.0.0.1", port)) == 0:
+                    break
+            assert time.monotonic() < deadline, "the rerun server never listened"
+            time.sleep(0.2)
+        out = tmp_path / "jog.json"
+        rc = main(
+            [
+                "jog",
+                "--commands",
+                "Z- 0.5; VACUUM_ON 0; STOP 0.1",
+                "--connect",
+                str(port),
+                "--json",
+                str(out),
+            ]
+        )
+        assert rc == 0
+        time.sleep(1.0)
+    finally:
+        server.terminate()
+        server.wait(timeout=20)
+    data = read_rrd(saved)
+    ticks = len(json.loads(out.read_text())["samples"])
+    assert data["world/tcp"]["Transform3D:translation"].shape[0] == ticks
+    assert [r[0] for r in data["teleop/status"]["TextLog:text"]] == ["OK", "NOTHING_TO_GRIP", "OK"]
+    printed = subprocess.run(
+        [str(RERUN), "rrd", "print", str(saved)], capture_output=True, text=True, env=env
+    )
+    assert "Blueprint" in printed.stdout + printed.stderr
+
+
+def test_jog_video_writes_an_mp4_at_30_fps(tmp_path):
+    pytest.importorskip("imageio_ffmpeg")
+    video = tmp_path / "jog.mp4"
+    env = dict(os.environ, MUJOCO_GL=os.environ.get("MUJOCO_GL", "osmesa"), PYTHONPATH=str(ROOT))
+    env.pop("DISPLAY", None)
+    js = tmp_path / "jog.json"
+    cmd = [sys.executable, "-m", "teleop.cli.main", "jog", "--commands", "Z- 0.3; STOP 0.1"]
+    proc = subprocess.run(
+        [*cmd, "--video", str(video), "--json", str(js)],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=ROOT,
+        timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr
+    import imageio_ffmpeg
+
+    frames, secs = imageio_ffmpeg.count_frames_and_secs(str(video))
+    assert frames == 13  # frame times 0, 1/30, ..., 0.4 s
+    assert secs == pytest.approx(13 / 30, abs=0.05)
+    assert json.loads(js.read_text())["summary"]["video"]["frames"] == 13
+    assert [p.name for p in tmp_path.iterdir() if "partial" in p.name] == []
+
+
+def test_video_without_its_extra_names_the_extra(tmp_path, capsys, monkeypatch):
+    monkeypatch.setitem(sys.modules, "imageio_ffmpeg", None)  # import fails as if not installed
+    rc = main(["jog", "--commands", "X+ 0.1", "--video", str(tmp_path / "v.mp4")])
+    err = capsys.readouterr().err
+    assert rc == 2 and err.count("\n") == 1
+    assert "needs the optional extra 'video'" in err and "glove-teleop[video]" in err
+    assert list(tmp_path.iterdir()) == []
