@@ -173,13 +173,34 @@ def decode_png(data: bytes) -> np.ndarray:
     return out.reshape(height, width, channels)[:, :, :3].astype(np.uint8)
 
 
+CELL_VIEW_WIDTH = 0.6
+"""The 3D view's share of the window width in the blueprint (``teleop.recording.blueprint``: the
+cell column is 3 of 5 shares); the plots and logs are to its right."""
+
+
 def judge(img: np.ndarray) -> tuple[bool, str]:
-    """Did the viewer render the cell and the plots? (True, why) or (False, why not)."""
+    """Did the viewer render the cell and the plots in the blueprint's layout? (True, why) or
+    (False, why not).
+
+    The cell: enough arm-orange pixels, most of them in the 3D view on the left (so the blueprint
+    was applied: the default layout puts the 3D view elsewhere, as a thumbnail). The
+    plots: many colours overall and in the right-hand column (lines, legends, log text).
+    """
+    h, w, _ = img.shape
     px = img.reshape(-1, 3).astype(np.int32)
     colours = len(np.unique(px[::3] // 8, axis=0))
-    arm = int((np.abs(px - ARM_RGB).max(axis=1) < 60).sum())
-    ok = colours > 300 and arm > 400
-    return ok, f"{colours} colour bins, {arm} arm-coloured px"
+    arm_mask = (np.abs(img.astype(np.int32) - ARM_RGB).max(axis=2) < 60)
+    arm = int(arm_mask.sum())
+    split = int(w * CELL_VIEW_WIDTH)
+    left = int(arm_mask[:, :split].sum())
+    right_px = img[:, split:].reshape(-1, 3).astype(np.int32)
+    right_colours = len(np.unique(right_px[::3] // 8, axis=0))
+    # plot lines may be orange too: most (not all) arm-coloured pixels are in the 3D view
+    ok = colours > 300 and left > 400 and left >= 0.7 * arm and right_colours > 40
+    return ok, (
+        f"{colours} colour bins, {arm} arm-coloured px ({left} in the 3D view on the left), "
+        f"{right_colours} colour bins in the plots on the right"
+    )
 
 
 def main(argv: list[str] | None = None) -> int:
