@@ -189,7 +189,7 @@ def judge(img: np.ndarray) -> tuple[bool, str]:
     h, w, _ = img.shape
     px = img.reshape(-1, 3).astype(np.int32)
     colours = len(np.unique(px[::3] // 8, axis=0))
-    arm_mask = (np.abs(img.astype(np.int32) - ARM_RGB).max(axis=2) < 60)
+    arm_mask = np.abs(img.astype(np.int32) - ARM_RGB).max(axis=2) < 60
     arm = int(arm_mask.sum())
     split = int(w * CELL_VIEW_WIDTH)
     left = int(arm_mask[:, :split].sum())

@@ -3,7 +3,8 @@
     .venv/bin/python scripts/render_cell.py [--out docs/images/cell.png] [--at 6.5]
 
 Runs the scripted pick and place of ``docs/robot-cell.md`` up to ``--at`` seconds of simulated time
-and renders the model's ``overview`` camera. Headless, it needs OSMesa
+and renders it from a free camera framing the arm and the table (closer than the model's
+``overview`` camera, which the videos use). Headless, it needs OSMesa
 (``apt-get install libosmesa6``); ``MUJOCO_GL=osmesa`` is set when no display is.
 """
 
@@ -19,6 +20,12 @@ PICK_AND_PLACE = (
     "Z+ 0.5; STOP 0.8"
 )
 
+FRAME_LOOKAT_M = (0.42, 0.06, 0.36)
+"""The picture's camera looks between the arm and the table, at table height [m]."""
+FRAME_DISTANCE_M = 1.6
+FRAME_AZIMUTH = 148.0
+"""From the front right of the table, as the ``overview`` camera, but closer [deg]."""
+
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -33,7 +40,7 @@ def main(argv: list[str] | None = None) -> int:
     from teleop.commands.script import parse_command_script
     from teleop.control.script_runner import run_script
     from teleop.sim.cell import Cell
-    from teleop.sim.render import CellRenderer, write_png
+    from teleop.sim.render import CellRenderer, OrbitCamera, write_png
 
     entries, left = [], args.at
     for e in parse_command_script(PICK_AND_PLACE):
@@ -43,7 +50,10 @@ def main(argv: list[str] | None = None) -> int:
         left -= e.duration_s
     cell = Cell()
     run_script(entries, cell=cell)
-    with CellRenderer(cell.model, width=args.width, height=args.height) as r:
+    camera = OrbitCamera(
+        lookat=FRAME_LOOKAT_M, distance=FRAME_DISTANCE_M, azimuth=FRAME_AZIMUTH, elevation=-28.0
+    )
+    with CellRenderer(cell.model, width=args.width, height=args.height, camera=camera) as r:
         frame = r.render(cell.data)
     write_png(args.out, frame)
     print(f"{args.out}: {args.width}x{args.height} px at t={args.at} s, attached {cell.attached()}")

@@ -11,8 +11,10 @@ from __future__ import annotations
 import os
 import struct
 import zlib
+from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -20,7 +22,7 @@ from numpy.typing import NDArray
 from glove.atomic import atomic_write
 from teleop.errors import TeleopError
 
-__all__ = ["CellRenderer", "RenderError", "write_png"]
+__all__ = ["CellRenderer", "OrbitCamera", "RenderError", "write_png"]
 
 DEFAULT_CAMERA = "overview"
 """The fixed camera of ``models/cell.xml``, framing the table, the tray and the arm."""
@@ -30,6 +32,33 @@ class RenderError(TeleopError):
     """No OpenGL context could be made, or a camera or size is wrong."""
 
 
+@dataclass(frozen=True)
+class OrbitCamera:
+    """A free camera orbiting a point, for pictures framed tighter than the model's cameras.
+
+    Attributes:
+        lookat: the point looked at [m, world].
+        distance: from that point [m].
+        azimuth, elevation: the viewing direction [deg] (MuJoCo's ``mjvCamera`` convention).
+    """
+
+    lookat: tuple[float, float, float]
+    distance: float
+    azimuth: float
+    elevation: float
+
+    def to_mjv(self) -> Any:
+        import mujoco
+
+        cam = mujoco.MjvCamera()
+        cam.type = mujoco.mjtCamera.mjCAMERA_FREE
+        cam.lookat[:] = self.lookat
+        cam.distance = self.distance
+        cam.azimuth = self.azimuth
+        cam.elevation = self.elevation
+        return cam
+
+
 class CellRenderer:
     """Renders RGB frames of a MuJoCo model from one of its cameras.
 
@@ -37,18 +66,27 @@ class CellRenderer:
         model: the ``mujoco.MjModel`` (e.g. ``Cell().model``).
         width, height: the frame size [px]; at most the model's offscreen buffer
             (``<visual><global offwidth/offheight>``, 640 x 480 by default).
-        camera: a camera name of the model.
+        camera: a camera name of the model, or an :class:`OrbitCamera`.
 
     Raises:
         RenderError: a bad camera or size, or no OpenGL context (the message says how to get one).
     """
 
     def __init__(
-        self, model, *, width: int = 640, height: int = 480, camera: str = DEFAULT_CAMERA
+        self,
+        model,
+        *,
+        width: int = 640,
+        height: int = 480,
+        camera: str | OrbitCamera = DEFAULT_CAMERA,
     ) -> None:
         import mujoco
 
-        if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera) < 0:
+        self._camera: Any = camera.to_mjv() if isinstance(camera, OrbitCamera) else camera
+        if (
+            isinstance(camera, str)
+            and mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera) < 0
+        ):
             names = [model.camera(i).name for i in range(model.ncam)]
             raise RenderError(f"no camera {camera!r} in the model; cameras: {names}")
         offw, offh = int(model.vis.global_.offwidth), int(model.vis.global_.offheight)
@@ -69,7 +107,7 @@ class CellRenderer:
 
     def render(self, data) -> NDArray[np.uint8]:
         """One frame of ``data``'s current state: (height, width, 3) uint8 RGB."""
-        self._renderer.update_scene(data, camera=self.camera)
+        self._renderer.update_scene(data, camera=self._camera)
         return np.asarray(self._renderer.render(), dtype=np.uint8).copy()
 
     def close(self) -> None:

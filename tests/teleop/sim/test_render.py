@@ -59,6 +59,29 @@ with CellRenderer(cell.model, width=160, height=120) as r:
 print(img.shape, img.dtype, float(img.std()), len({tuple(p) for p in img.reshape(-1, 3)[::7]}))
 """
 
+_ORBIT = """
+from teleop.sim.cell import Cell
+from teleop.sim.render import CellRenderer, OrbitCamera
+cell = Cell()
+cam = OrbitCamera(lookat=(0.42, 0.06, 0.36), distance=1.6, azimuth=148.0, elevation=-28.0)
+with CellRenderer(cell.model, width=160, height=120) as r:
+    fixed = r.render(cell.data)
+with CellRenderer(cell.model, width=160, height=120, camera=cam) as r:
+    orbit = r.render(cell.data)
+arm = lambda img: int(((img[..., 0] > 150) & (img[..., 1] < 140) & (img[..., 2] < 80)).sum())
+print(arm(fixed), arm(orbit), float(orbit.std()))
+"""
+
+
+def test_an_orbit_camera_frames_the_arm_larger_than_the_overview_camera():
+    env = dict(os.environ, MUJOCO_GL=os.environ.get("MUJOCO_GL", "osmesa"))
+    out = subprocess.run(
+        [sys.executable, "-c", _ORBIT], capture_output=True, text=True, env=env, timeout=120
+    )
+    assert out.returncode == 0, out.stderr[-2000:]
+    fixed, orbit, std = out.stdout.split()
+    assert int(orbit) > 1.3 * int(fixed) > 0 and float(std) > 20
+
 
 def test_the_overview_camera_renders_a_picture_of_the_cell_offscreen():
     env = dict(os.environ, MUJOCO_GL=os.environ.get("MUJOCO_GL", "osmesa"))
