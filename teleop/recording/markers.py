@@ -30,6 +30,9 @@ PIECE_S = 10.0
 PATH_COLOR = (255, 140, 0, 255)
 """The TCP path: orange, visible on the grey floor and the brown table."""
 PATH_RADIUS_M = 0.003
+PATH_STEP_M = 0.002
+"""A point joins the path only this far from the last one: a still arm adds nothing, and the strip
+stays a few hundred points a piece."""
 HELD_COLOR = (255, 230, 0, 255)
 """The frame around the held box: yellow."""
 HELD_MARGIN_M = 0.006
@@ -47,16 +50,20 @@ class TcpPath:
 
     def append(self, t: float, pos_m: NDArray[np.float64]) -> None:
         """The TCP at ``t`` [s] (already checked by the caller)."""
-        self._points.append(pos_m)
         self._t = t
+        if self._points:
+            last = self._points[-1]
+            dx, dy, dz = pos_m[0] - last[0], pos_m[1] - last[1], pos_m[2] - last[2]
+            if dx * dx + dy * dy + dz * dz < PATH_STEP_M * PATH_STEP_M:
+                return
+        self._points.append(pos_m)
         self._dirty = True
-        piece = int(t // PIECE_S)
         if self._piece < 0:
-            self._piece = piece
+            self._piece = int(t // PIECE_S)
 
     def flush(self, rec: rr.RecordingStream) -> None:
         """Log the piece being drawn (and start the next one when its time is up)."""
-        if not self._dirty:
+        if not self._dirty or len(self._points) < 2:
             return
         self._dirty = False
         rec.set_time(SIM_TIME, duration=self._t)

@@ -169,8 +169,8 @@ class Recorder:
         """The file being written (``PATH.partial``) while the recording is open, else ``None``."""
         return self._sinks.partial if self._sinks is not None and self._sinks.open else None
 
-    def flush(self) -> None:
-        """Send every buffered row and block until it is in the file (and sent to viewers)."""
+    def flush(self, *, wait: bool = True) -> None:
+        """Send every buffered row to the file (and viewers); with ``wait``, block until written."""
         if self._rec is None or self._sinks is None:
             return
         for stream in self._streams:
@@ -178,7 +178,7 @@ class Recorder:
         if self._bodies is not None:
             self._bodies.flush()
         self._path.flush(self._rec)
-        self._sinks.flush()
+        self._sinks.flush(wait=wait)
 
     def close(self, *, discard: bool = False) -> None:
         """Flush, finish the file and move it to its final name (or delete it when ``discard``)."""
@@ -198,7 +198,7 @@ class Recorder:
         """Session time ``t`` [s] was logged: flush once a second of it has passed."""
         if t >= self._next_flush_s:
             self._next_flush_s = (t // self._flush_every_s + 1) * self._flush_every_s
-            self.flush()
+            self.flush(wait=False)  # the file sink's thread writes it; the tick goes on
 
     # -- the 3D cell ------------------------------------------------------------------------------
 
