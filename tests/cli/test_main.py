@@ -97,7 +97,7 @@ def test_help_lists_every_subcommand_in_order_with_its_help_line(capsys):
 
 
 def test_every_subcommand_module_is_listed():
-    helpers = {"common", "main"}
+    helpers = {"common", "live", "main"}  # shared modules, not subcommands
     modules = {m.name for m in pkgutil.iter_modules(teleop.cli.__path__)} - helpers
     assert modules == set(SUBCOMMANDS)
 
