@@ -36,8 +36,9 @@ The text logs record **changes only**: a row when the gesture, candidate, comman
 differs from the previous one.
 
 Per-tick data is buffered per entity (:mod:`teleop.recording.streams`) and sent with
-``send_columns`` every ``flush_rows`` rows, and all of it is flushed to the file (blocking) once
-every ``flush_every_s`` (1 s) of session time and on :meth:`Recorder.close`. The file is written
+``send_columns`` every ``flush_rows`` rows, and all of it is handed to the file sink once every
+``flush_every_s`` (1 s) of session time (without blocking the tick: Rerun's thread writes it within
+a fraction of a second) and, blocking, on :meth:`Recorder.close`. The file is written
 as ``PATH.partial`` and renamed on :meth:`Recorder.close`, so a reader never mistakes a
 half-written file for a finished one. **Durability**: a process killed mid-run (SIGKILL) leaves
 ``PATH.partial``, readable up to its last flush, i.e. all but at most about the last second of
@@ -170,7 +171,11 @@ class Recorder:
         return self._sinks.partial if self._sinks is not None and self._sinks.open else None
 
     def flush(self, *, wait: bool = True) -> None:
-        """Send every buffered row to the file (and viewers); with ``wait``, block until written."""
+        """Send every buffered row to the file (and viewers); with ``wait``, block until written.
+
+        Without ``wait`` the rows are handed to Rerun, whose background thread writes them within
+        its flush tick (a fraction of a second) while the caller goes on.
+        """
         if self._rec is None or self._sinks is None:
             return
         for stream in self._streams:
@@ -178,7 +183,8 @@ class Recorder:
         if self._bodies is not None:
             self._bodies.flush()
         self._path.flush(self._rec)
-        self._sinks.flush(wait=wait)
+        if wait:
+            self._sinks.flush()
 
     def close(self, *, discard: bool = False) -> None:
         """Flush, finish the file and move it to its final name (or delete it when ``discard``)."""

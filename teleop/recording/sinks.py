@@ -107,11 +107,10 @@ class RecordingSinks:
     def open(self) -> bool:
         return self._open
 
-    def flush(self, *, wait: bool = True) -> None:
-        """Hand everything logged so far to the sinks; with ``wait``, block until it is written
-        (without, the sinks' threads write it within milliseconds while the caller goes on)."""
+    def flush(self) -> None:
+        """Block until everything logged so far is written to the file (and sent to viewers)."""
         if self._open:
-            self.rec.flush() if wait else self.rec.flush(timeout_sec=0.0)
+            self.rec.flush()
 
     def close(self, *, publish: bool = True) -> None:
         """Finish the file and rename it to its final name (``publish``), or delete it."""
