@@ -36,6 +36,7 @@ from spotting.blas_threads import blas_threads
 from spotting.config import SpotterConfig
 from spotting.errors import SpottingError
 from spotting.evaluation.stream_metrics import StreamMetrics, stream_metrics
+from spotting.evaluation.trace import StreamTrace
 from spotting.experiments.calibration import calibrated_sim
 from spotting.experiments.paper_tests import (
     CONFIG_NAMES,
@@ -77,6 +78,8 @@ class UserOutcome:
     computational_time_s: float
     spotting_s: float
     n_samples: int
+    trace: StreamTrace | None = None
+    """The scored test stream sample by sample (with ``traces=True`` only)."""
 
 
 def run_user(
@@ -88,22 +91,37 @@ def run_user(
     *,
     seed: int = 0,
     overrides: Sequence[tuple[str, str, Any]] = (),
+    trace: bool = False,
 ) -> UserOutcome:
-    """Train user ``ud``'s spotter with configuration ``name``; score it on the user's test."""
+    """Train user ``ud``'s spotter with configuration ``name``; score it on the user's test.
+
+    With ``trace`` the outcome keeps the test stream's :class:`StreamTrace` (outputs and errors).
+    """
     cfg = spotter_config(
         spec, name, seed=derive_seed(seed, spec.number, user_index, 3), overrides=overrides
     )
     recordings = training_recordings(ud, cfg)
     spotter, summary = train_spotter(recordings, cfg, gestures=gestures)
     t0 = time.perf_counter()
-    spots = spotter.run(ud.test, outputs=False)
+    spots = spotter.run(ud.test, outputs=trace)  # net outputs only when they are recorded
     spot_s = time.perf_counter() - t0
+    metrics = stream_metrics(ud.test, spots, gestures=gestures)
+    kept = None
+    if trace:
+        kept = StreamTrace.of(
+            ud.test,
+            spots,
+            metrics,
+            gesture_classes=spotter.gesture_classes,
+            nongesture_classes=spotter.nongesture_classes,
+        )
     return UserOutcome(
         test=spec.number,
         config=name,
         user_index=user_index,
         user_id=ud.user_id,
-        metrics=stream_metrics(ud.test, spots, gestures=gestures),
+        metrics=metrics,
+        trace=kept,
         spotter_config=cfg,
         training_time_s=sum(demonstration_time_s(r) for r in recordings),
         computational_time_s=float(summary.seconds),
@@ -134,7 +152,9 @@ def _user_data(gesture_set: str, settings: ExperimentSettings, u: int) -> UserDa
     return _DATA_CACHE[key]
 
 
-def _job(number: int, name: str, u: int, settings: ExperimentSettings) -> UserOutcome:
+def _job(
+    number: int, name: str, u: int, settings: ExperimentSettings, traces: bool = False
+) -> UserOutcome:
     """One unit of work (also the worker function of the process pool)."""
     with blas_threads(1):
         spec = TESTS[number]
@@ -147,6 +167,7 @@ def _job(number: int, name: str, u: int, settings: ExperimentSettings) -> UserOu
             gestures_of(spec.gesture_set),
             seed=settings.seed,
             overrides=settings.spotter_overrides,
+            trace=traces,
         )
         log.info(
             "test %d %s user %d: RR %.2f %%, %d insertions, training %.1f s",
@@ -168,6 +189,7 @@ def _collect(name: str, outs: list[UserOutcome]) -> ConfigResult:
         spotter_config=outs[-1].spotter_config,
         metrics=StreamMetrics.combine([o.metrics for o in outs]),
         per_user={o.user_id: o.metrics for o in outs},
+        traces={o.user_id: o.trace for o in outs if o.trace is not None},
         training_time_s=float(np.mean([o.training_time_s for o in outs])),
         computational_time_s=float(np.mean([o.computational_time_s for o in outs])),
         spotting_us_per_sample=1e6
@@ -185,6 +207,7 @@ def run_experiments(
     jobs: int = 1,
     backend: str = "process",
     ray_address: str | None = None,
+    traces: bool = False,
 ) -> dict[int, TestResult]:
     """Run the given tests for the given configurations; returns test number → :class:`TestResult`.
 
@@ -194,6 +217,8 @@ def run_experiments(
     (:mod:`spotting.experiments.ray_backend`): on a local Ray instance of ``jobs`` CPUs, or on the
     cluster at ``ray_address``. The results (everything but the measured times) depend neither on
     ``jobs`` nor on the backend: every job derives its seeds from (test, configuration, user).
+    With ``traces`` every :class:`ConfigResult` keeps each user's scored test stream
+    (:attr:`ConfigResult.traces`, for recording it).
     """
     settings = settings or ExperimentSettings()
     bad = [t for t in tests if t not in TESTS]
@@ -227,11 +252,12 @@ def run_experiments(
     if backend == "ray":
         from spotting.experiments.ray_backend import run_on_ray
 
-        for o in run_on_ray(_job, [(n, c, u, settings) for n, c, u in work], jobs, ray_address):
+        jobs_args = [(n, c, u, settings, traces) for n, c, u in work]
+        for o in run_on_ray(_job, jobs_args, jobs, ray_address):
             note(o)
     elif jobs == 1 or len(work) == 1:
         for n, c, u in work:
-            note(_job(n, c, u, settings))
+            note(_job(n, c, u, settings, traces))
     else:
         import multiprocessing
         import os
@@ -245,7 +271,7 @@ def run_experiments(
             with ProcessPoolExecutor(
                 max_workers=min(jobs, len(work)), mp_context=multiprocessing.get_context("spawn")
             ) as pool:
-                futures = [pool.submit(_job, n, c, u, settings) for n, c, u in work]
+                futures = [pool.submit(_job, n, c, u, settings, traces) for n, c, u in work]
                 for f in as_completed(futures):
                     note(f.result())
         finally:
