@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test test-slow lint check-wheel install system-deps clean
+.PHONY: demo test test-slow lint check-wheel check-viewer install system-deps viewer-deps clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -16,6 +16,16 @@ $(STAMP): pyproject.toml | $(PY)
 	touch $(STAMP)
 
 install: $(STAMP)
+
+# Chromium, for the check in a real browser (the slow test and check-viewer); Debian's package.
+viewer-deps:
+	@if ! command -v chromium >/dev/null; then \
+		if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
+			apt-get update -qq && apt-get install -y -qq --no-install-recommends chromium; \
+		else \
+			echo "the browser check needs Chromium: sudo apt-get install chromium" >&2; \
+		fi; \
+	fi
 
 # The demo: a simulated operator picks and places the box by gestures (out/demo.rrd, out/summary.json).
 demo: system-deps $(STAMP)
@@ -35,7 +45,7 @@ system-deps:
 test: system-deps $(STAMP)
 	$(PY) -m pytest -q
 
-test-slow: system-deps $(STAMP)
+test-slow: system-deps viewer-deps $(STAMP)
 	$(PY) -m pytest -q -m slow
 
 # Static checks: lint, formatting and types (all three clean is part of CI).
@@ -43,6 +53,11 @@ lint: $(STAMP)
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
 	$(VENV)/bin/mypy
+
+# The demo's recording in a real browser: served by `rerun --web-viewer` on loopback, screenshotted
+# in headless Chromium (software GL, 30-40 s), judged (the cell in the 3D view, plots beside it).
+check-viewer: viewer-deps demo
+	$(PY) scripts/check_viewer.py out/demo.rrd --out out/viewer.png
 
 # The installed package stands alone: build a wheel, install it into a fresh venv, and run commands
 # that need the shipped MJCF models and data from a folder that is not the repository.
