@@ -31,3 +31,15 @@ def test_ci_runs_the_test_command_the_readme_gives():
     ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8")
     assert "make test" in readme
     assert re.search(r"^make test(\s|$)", ci, flags=re.M)
+
+
+def test_the_module_map_in_the_architecture_is_current():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("module_map", ROOT / "scripts" / "module_map.py")
+    assert spec is not None and spec.loader is not None
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    doc = (ROOT / "docs" / "architecture.md").read_text(encoding="utf-8")
+    current = doc[doc.index(mod.BEGIN) + len(mod.BEGIN) : doc.index(mod.END)].strip()
+    assert current == mod.module_map(), "run: .venv/bin/python scripts/module_map.py --write"
