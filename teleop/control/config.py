@@ -49,6 +49,8 @@ class JogConfig:
             within this before the tick starts: one glove period plus margin); a stale command
             keeps its speed.
         hold_timeout_s: in hold mode, halt smoothly when no command arrived for longer than this.
+        conflict_window_s: two changes of motion command within this stop the motion (status
+            CONFLICT) until no change has come for this long (:mod:`teleop.control.arbitration`).
         fence_lower_m, fence_upper_m: the workspace fence box of the TCP, world frame.
         singularity_decelerate_cond: Jacobian condition number above which motion towards a
             singularity slows down (11.4 at home; 30 is J5 at about 11 deg).
@@ -74,6 +76,7 @@ class JogConfig:
     angular_accel_rps2: float = 1.0
     hold_fresh_s: float = 0.02
     hold_timeout_s: float = 0.1
+    conflict_window_s: float = 0.1
     fence_lower_m: tuple[float, float, float] = (0.30, -0.45, 0.27)
     fence_upper_m: tuple[float, float, float] = (0.80, 0.45, 0.80)
     singularity_decelerate_cond: float = 30.0
@@ -114,6 +117,7 @@ class JogConfig:
             "angular_accel_rps2",
             "hold_fresh_s",
             "hold_timeout_s",
+            "conflict_window_s",
             "joint_margin_rad",
             "joint_brake_accel_rps2",
             "collision_slowdown_distance_m",

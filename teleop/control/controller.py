@@ -32,6 +32,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from teleop.commands.command import Command
+from teleop.control.arbitration import CommandArbiter, is_motion_class
 from teleop.control.config import JogConfig, JogMode
 from teleop.control.obstacles import BoxObstacles
 from teleop.control.safety import SafetyScaling
@@ -103,6 +104,7 @@ class JogController:
         self.damping_task = mink.DampingTask(model, cost=cfg.damping_task_cost)
         self.tasks = [self.frame_task, self.damping_task]
         self.safety = SafetyScaling(cfg, self.arm)
+        self.arbiter = CommandArbiter(cfg.conflict_window_s)
         speeds = {
             n: float(s) * cfg.joint_speed_fraction
             for n, s in zip(self.arm.joint_names, self.arm.max_speed_rps, strict=True)
@@ -148,6 +150,7 @@ class JogController:
         self._last_command: Command | None = None
         self._pending: set[JogStatus] = set()
         self._timed_out = False
+        self.arbiter.reset()
         self.fault: JogStatus | None = None
         self.status = JogStatus.OK
         self.flags: frozenset[JogStatus] = frozenset()
@@ -204,7 +207,9 @@ class JogController:
         """A command arrives at time ``t_s`` (the controller's clock).
 
         Repeats of a one-shot command (SAVE_POSE, VACUUM_ON, VACUUM_OFF) while it keeps arriving
-        fire only once: a gesture held for a second arrives ~66 times.
+        fire only once: a gesture held for a second arrives ~66 times. A motion command goes
+        through the :class:`~teleop.control.arbitration.CommandArbiter` first: while motion
+        commands alternate within ``conflict_window_s`` the motion stops (status CONFLICT).
         """
         if not isinstance(cmd, Command):
             raise TeleopError(f"JogController.command: expected a Command, got {cmd!r}")
@@ -217,6 +222,11 @@ class JogController:
         repeat = cmd is self._last_command and t_s - self._last_seen_s <= self.config.hold_timeout_s
         self._last_command = cmd
         self._last_seen_s = t_s
+        if is_motion_class(cmd) and not self.arbiter.offer(cmd, t_s):
+            # alternating commands: stop (ramped like STOP) until one command is alone again
+            self.motion = Motion.IDLE
+            self.jog_command = None
+            return
         if not cmd.is_one_shot:
             # only motion commands keep a hold-to-jog motion alive
             self._last_arrival_s = t_s
@@ -340,6 +350,8 @@ class JogController:
             w_des = _cap_norm(w_des, float(np.linalg.norm(self.w)))
         if self.fault is not None:
             flags.add(self.fault)
+        elif self.arbiter.in_conflict(self.t - dt_s):
+            flags.add(JogStatus.CONFLICT)
         self.v = _ramp(self.v, v_des, cfg.linear_accel_mps2 * dt_s)
         self.w = _ramp(self.w, w_des, cfg.angular_accel_rps2 * dt_s)
         self.v, hit = self.safety.fence_brake(self.v, self.p_target)

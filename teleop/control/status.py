@@ -22,6 +22,9 @@ class JogStatus(enum.Enum):
     BOX = "BOX"
     """Slowing or stopped before pressing a box that is not held (the box is named by the
     controller's ``obstacle_box``)."""
+    CONFLICT = "CONFLICT"
+    """Stopping or stopped: motion commands alternated within the arbitration window
+    (:mod:`teleop.control.arbitration`)."""
     GLOVE_TIMEOUT = "GLOVE_TIMEOUT"
     """Fault stop: no glove sample arrived within the session's command timeout."""
     GLOVE_LOST = "GLOVE_LOST"
@@ -38,6 +41,7 @@ SEVERITY: tuple[JogStatus, ...] = (
     JogStatus.JOINT_BOUND,
     JogStatus.COLLISION,
     JogStatus.BOX,
+    JogStatus.CONFLICT,
     JogStatus.FENCE,
     JogStatus.DECELERATE_SINGULARITY,
     JogStatus.NOTHING_TO_GRIP,
