@@ -36,7 +36,7 @@ CASES: dict[str, tuple[str, str, float, float]] = {
     "latched": ("Z+ 0.1; NONE 0.9; Y- 0.1; NONE 0.7; STOP 0.7", "latched", 0.10, 0.5),
     "fence": ("X- 3.6; STOP 0.5", "hold", 0.15, 0.5),
     "pick_and_place": (
-        "Z- 2.01; STOP 0.6; VACUUM_ON 0; Z+ 1.5; Y+ 3.0; X- 1.22; Z- 1.38; STOP 0.6; "
+        "Z- 2.05; STOP 0.6; VACUUM_ON 0; Z+ 1.5; Y+ 3.0; X- 1.22; Z- 1.38; STOP 0.6; "
         "VACUUM_OFF 0; Z+ 0.5; STOP 0.8",
         "hold",
         0.10,

@@ -37,8 +37,13 @@ class JogConfig:
 
     Attributes:
         mode: hold-to-jog (default) or latched.
-        linear_speed_mps: TCP jog speed, at most :data:`MAX_JOG_SPEED_MPS`.
-        angular_speed_rps: tool rotation speed about the TCP.
+        linear_speed_mps: TCP jog speed, at most :data:`MAX_JOG_SPEED_MPS`; the measured TCP speed
+            never exceeds it.
+        speed_headroom_mps: jogs, RETURN_TO_POSE and LOOP command at most ``linear_speed_mps``
+            less this (at most half the speed): the position servos lag the commanded velocity
+            while it ramps and overshoot when the ramp ends, by up to 0.55 mm/s at 0.2 m/s² (a
+            90 deg change of jog direction at 0.10 m/s measured 0.10004 m/s with a 0.5 mm/s
+            headroom).
         linear_accel_mps2: TCP acceleration (and braking) limit. A command that lasts one glove
             sample accelerates for at most three ticks (30 ms), keeps that speed until the hold
             timeout and brakes: 0.2 m/s² moves the TCP by at most 0.7 mm, under the 1 mm the issue
@@ -71,6 +76,7 @@ class JogConfig:
 
     mode: JogMode = JogMode.HOLD
     linear_speed_mps: float = 0.10
+    speed_headroom_mps: float = 0.001
     angular_speed_rps: float = 0.5
     linear_accel_mps2: float = 0.2
     angular_accel_rps2: float = 1.0
@@ -111,6 +117,9 @@ class JogConfig:
                 f"JogConfig.linear_speed_mps: expected 0 < speed <= {MAX_JOG_SPEED_MPS} m/s "
                 f"(ISO 10218-1 reduced speed), got {self.linear_speed_mps!r}"
             )
+        h = self.speed_headroom_mps
+        if isinstance(h, bool) or not isinstance(h, (int, float)) or not 0.0 <= h < math.inf:
+            raise TeleopError(f"JogConfig.speed_headroom_mps: expected a number >= 0, got {h!r}")
         positive = (
             "angular_speed_rps",
             "linear_accel_mps2",

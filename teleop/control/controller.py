@@ -105,6 +105,11 @@ class JogController:
         self.tasks = [self.frame_task, self.damping_task]
         self.safety = SafetyScaling(cfg, self.arm)
         self.arbiter = CommandArbiter(cfg.conflict_window_s)
+        self.commanded_speed_mps = cfg.linear_speed_mps - min(
+            cfg.speed_headroom_mps, cfg.linear_speed_mps / 2.0
+        )
+        """The TCP speed jogs, RETURN_TO_POSE and LOOP command: the configured speed less the
+        headroom that keeps the measured speed within the configured one."""
         speeds = {
             n: float(s) * cfg.joint_speed_fraction
             for n, s in zip(self.arm.joint_names, self.arm.max_speed_rps, strict=True)
@@ -285,7 +290,7 @@ class JogController:
             axis = np.zeros(3)
             axis[c.axis] = c.sign
             if c.is_translation:
-                return axis * cfg.linear_speed_mps, zero
+                return axis * self.commanded_speed_mps, zero
             return zero, axis * cfg.angular_speed_rps
         # RETURN / LOOP: a straight line (position) and a fixed-axis rotation to the goal, at jog
         # speed
@@ -304,7 +309,7 @@ class JogController:
         # parts
         k = math.inf
         if dp > 0:
-            k = min(k, cfg.linear_speed_mps / dp, math.sqrt(2.0 * cfg.linear_accel_mps2 / dp))
+            k = min(k, self.commanded_speed_mps / dp, math.sqrt(2.0 * cfg.linear_accel_mps2 / dp))
         if dr > 0:
             k = min(k, cfg.angular_speed_rps / dr, math.sqrt(2.0 * cfg.angular_accel_rps2 / dr))
         return e_p * k, e_r * k

@@ -13,7 +13,7 @@ from teleop.sim.cell import Cell
 # left (+y) and 0.122 m nearer the robot (-x). At 0.10 m/s with 0.2 m/s² ramps, a jog held
 # T >= 0.5 s travels 0.10 * T.
 PICK_AND_PLACE = (
-    "Z- 2.01; STOP 0.6; VACUUM_ON 0; Z+ 1.5; Y+ 3.0; X- 1.22; Z- 1.38; STOP 0.6; VACUUM_OFF 0; "
+    "Z- 2.05; STOP 0.6; VACUUM_ON 0; Z+ 1.5; Y+ 3.0; X- 1.22; Z- 1.38; STOP 0.6; VACUUM_OFF 0; "
     "Z+ 0.5; STOP 0.8"
 )
 
@@ -40,8 +40,8 @@ def test_the_box_is_held_from_vacuum_on_to_vacuum_off(picked):
     held = [a == "box_medium" for a in run.attached]
     first, last = held.index(True), len(held) - 1 - held[::-1].index(True)
     assert all(held[first : last + 1])
-    assert run.t_s[first] == pytest.approx(2.61 + 0.01, abs=0.011)
-    assert run.t_s[last] == pytest.approx(2.61 + 1.5 + 3.0 + 1.22 + 1.38 + 0.6, abs=0.011)
+    assert run.t_s[first] == pytest.approx(2.65 + 0.01, abs=0.011)
+    assert run.t_s[last] == pytest.approx(2.65 + 1.5 + 3.0 + 1.22 + 1.38 + 0.6, abs=0.011)
 
 
 def test_no_jump_when_the_weld_switches_on(picked):
