@@ -47,6 +47,15 @@ def test_damaged_model_files_raise_model_file_error(tmp_path):
     assert refused > 300
 
 
+@pytest.mark.slow
+def test_two_thousand_damaged_model_files_raise_model_file_error(tmp_path):
+    # the fault campaign: no traceback in 2 000 mutants (truncations, flips, re-zipped members)
+    refused = assert_damage_is_refused(
+        OLD_MODEL.read_bytes(), Spotter.load, ModelFileError, tmp_path, n=2000, seed=2026
+    )
+    assert refused > 1500
+
+
 @pytest.mark.parametrize("version", [True, 1.0])
 def test_a_version_that_only_equals_1_is_refused(tmp_path, version):
     with np.load(OLD_MODEL) as z:

@@ -209,3 +209,64 @@ def test_arbitrary_garbage_then_records_resyncs(garbage, records):
     stream = garbage + sync + sync + b"".join(encode_record(r, s) for r, s in records)
     out = [e for e in RecordParser().feed(stream) if isinstance(e, RawRecord)]
     assert [(r.raw, r.status) for r in out[-len(records) :]] == list(records)
+
+
+def _account(p: RecordParser, out: list, n_bytes: int) -> tuple[int, int]:
+    """Every byte is a record, an error reply, dropped or pending; (records, error replies)."""
+    n_rec = sum(isinstance(e, RawRecord) for e in out)
+    n_err = sum(isinstance(e, ErrorReply) for e in out)
+    assert p.dropped_bytes + n_rec * p.record_length + 2 * n_err + p.pending == n_bytes
+    assert all(0 not in r.raw and len(r.raw) == N_SENSORS for r in out if isinstance(r, RawRecord))
+    return n_rec, n_err
+
+
+@pytest.mark.slow
+def test_a_hundred_thousand_fuzzed_records_never_crash_and_every_byte_is_accounted_for():
+    # the fault campaign: 1 000 streams of 100 records each, every record intact, bit-flipped,
+    # torn, preceded by garbage or replaced by an error reply, fed in random chunks
+    rng = np.random.default_rng(2026)
+    records = intact = 0
+    for _ in range(1000):
+        parts = []
+        for _ in range(100):
+            raw = bytes(rng.integers(1, 256, N_SENSORS, dtype=np.uint8))
+            rec = bytearray(encode_record(raw, int(rng.integers(0, 4))))
+            kind = int(rng.integers(0, 6))
+            if kind == 1:  # one to three flipped bytes
+                for i in rng.integers(0, len(rec), int(rng.integers(1, 4))):
+                    rec[i] ^= int(rng.integers(1, 256))
+            elif kind == 2:  # torn
+                rec = rec[: int(rng.integers(1, len(rec)))]
+            elif kind == 3:  # garbage first
+                rec = (
+                    bytearray(rng.integers(0, 256, int(rng.integers(1, 40)), dtype=np.uint8)) + rec
+                )
+            elif kind == 4:  # an error reply instead
+                rec = bytearray(b"e" + bytes([int(rng.choice(list(b"gs?")))]))
+            intact += kind in (0, 3)
+            parts.append(bytes(rec))
+        stream = b"".join(parts)
+        cuts = sorted(int(c) for c in rng.integers(0, len(stream) + 1, int(rng.integers(0, 50))))
+        p = RecordParser()
+        out = _feed_all(p, _chunks(stream, cuts))
+        n_rec, _ = _account(p, out, len(stream))
+        p.finish()
+        assert p.pending == 0
+        records += 100
+        assert n_rec >= 0
+    assert records == 100_000 and intact > 30_000
+
+
+@pytest.mark.slow
+def test_a_hundred_thousand_random_byte_streams_never_crash_and_every_byte_is_accounted_for():
+    # 100 000 streams of 1 to 400 random bytes (20 MB in all), with or without the status byte
+    rng = np.random.default_rng(7)
+    total = 0
+    for k in range(100_000):
+        data = rng.integers(0, 256, int(rng.integers(1, 401)), dtype=np.uint8).tobytes()
+        cuts = sorted(int(c) for c in rng.integers(0, len(data) + 1, int(rng.integers(0, 8))))
+        p = RecordParser(status_byte=bool(k % 2))
+        out = _feed_all(p, _chunks(data, cuts))
+        _account(p, out, len(data))
+        total += len(data)
+    assert total > 19_000_000

@@ -314,6 +314,16 @@ def test_damaged_recording_files_raise_recording_error(tmp_path):
     assert refused > 300
 
 
+@pytest.mark.slow
+def test_two_thousand_damaged_recordings_raise_recording_error(tmp_path):
+    # the fault campaign: no traceback in 2 000 mutants (truncations, flips, re-zipped members)
+    data = simple_recording(30, seed=8).save(tmp_path / "good.npz").read_bytes()
+    refused = assert_damage_is_refused(
+        data, load_recording, RecordingError, tmp_path, n=2000, seed=2026
+    )
+    assert refused > 1500
+
+
 def test_a_recording_written_before_the_archive_helper_loads_as_before():
     # tests/glove/io/data/recording_v1.npz was written by the code before glove.io.archive
     # (simple_recording(20, seed=4).save(...)); reading it and writing it again gives the same
