@@ -1,5 +1,6 @@
 """``SpotterConfig``: every setting of a spotter and its training, with the ``paper`` and ``ours``
-presets, and the vocabulary of two of its settings (:class:`Trainer`, :class:`NonGestures`)."""
+presets, and the vocabulary of its settings (:class:`Trainer`, :class:`BackpropMode`,
+:class:`NonGestures`)."""
 
 from __future__ import annotations
 
@@ -18,6 +19,15 @@ class Trainer(enum.StrEnum):
     """The paper's backpropagation with momentum (eqs. 2-9)."""
     FAST = "fast"
     """Full-batch iRprop+."""
+
+
+class BackpropMode(enum.StrEnum):
+    """How the paper's backprop presents the patterns (``spotting.training.trainers`` says why)."""
+
+    BATCH = "batch"
+    """One update per epoch with the mean gradient over all patterns."""
+    ONLINE = "online"
+    """One update per pattern (eqs. 7-9 as written), in a shuffled order every epoch."""
 
 
 class NonGestures(enum.Flag):
@@ -72,6 +82,8 @@ class NonGestures(enum.Flag):
 
 TRAINERS = tuple(t.value for t in Trainer)
 """The trainer words."""
+BACKPROP_MODES = tuple(m.value for m in BackpropMode)
+"""The backprop mode words."""
 NONGESTURE_MODES = ("none", "manual", "mined", "random", "mined+random")
 """The non-gesture modes the presets and the CLI use (any ``+`` combination of sources parses)."""
 
@@ -86,6 +98,10 @@ class SpotterConfig:
         trainer: :attr:`Trainer.BACKPROP` (the paper's, eqs. 2–9) or :attr:`Trainer.FAST`
             (full-batch iRprop+); its word is accepted too.
         epochs: training epochs (10 000 for backprop in the paper).
+        backprop_mode: for :attr:`Trainer.BACKPROP`: :attr:`BackpropMode.BATCH` (one update per
+            epoch with the mean gradient) or :attr:`BackpropMode.ONLINE` (one update per pattern,
+            eqs. 7–9 as written); its word is accepted too. Model files written before this
+            field existed load as ``BATCH``, the only reading they could have been trained with.
         alpha: backprop learning rate α.
         beta: backprop momentum β.
         accept_threshold: net 1 accepts a pattern when its highest output is at least this.
@@ -109,12 +125,19 @@ class SpotterConfig:
         random_shapes: number of random hand shapes drawn for ``"random"`` non-gestures (at most
             twice the number of gesture patterns).
         weight_decay: L2 penalty added to the loss of the fast trainer (0 = none, the paper's loss).
+        stillness_window: w of the stillness gate (:mod:`spotting.stillness`): no gesture is
+            accepted while the hand speed over the last w samples exceeds ``stillness_deg_s``;
+            0 = no gate (the paper).
+        stillness_deg_s: the gate's speed threshold [deg/s]; 0 = fitted by training as
+            ``stillness_scale`` × the 95th percentile of the speed on the training holds.
+        stillness_scale: the margin of that fit.
     """
 
     n_lag: int = 3
     hidden: int = 44
     trainer: Trainer = Trainer.BACKPROP
     epochs: int = 10_000
+    backprop_mode: BackpropMode = BackpropMode.BATCH
     alpha: float = 0.1
     beta: float = 0.1
     accept_threshold: float = 0.5
@@ -130,6 +153,9 @@ class SpotterConfig:
     mining_folds: int = 1
     random_shapes: int = 2000
     weight_decay: float = 0.0
+    stillness_window: int = 0
+    stillness_deg_s: float = 0.0
+    stillness_scale: float = 1.5
 
     def __post_init__(self) -> None:
         def integer(name: str, lo: int) -> None:
@@ -155,6 +181,9 @@ class SpotterConfig:
         integer("negatives_per_transition", -1)
         integer("random_shapes", 1)
         integer("mining_folds", 1)
+        integer("stillness_window", 0)
+        number("stillness_deg_s", 0.0, 1e6)
+        number("stillness_scale", 1e-3, 1e3)
         number("alpha", 1e-12, 1e6)
         number("beta", 0.0, 0.999999)
         number("accept_threshold", 0.0, 1.0)
@@ -169,6 +198,14 @@ class SpotterConfig:
                 f"SpotterConfig.trainer must be one of {', '.join(TRAINERS)}, got {self.trainer!r}"
             ) from None
         object.__setattr__(self, "trainer", trainer)
+        try:
+            backprop_mode = BackpropMode(self.backprop_mode)
+        except ValueError:
+            raise SpottingError(
+                f"SpotterConfig.backprop_mode must be one of {', '.join(BACKPROP_MODES)}, "
+                f"got {self.backprop_mode!r}"
+            ) from None
+        object.__setattr__(self, "backprop_mode", backprop_mode)
         try:
             nongestures = NonGestures.parse(self.nongestures)
         except SpottingError as exc:
@@ -217,6 +254,7 @@ class SpotterConfig:
         """JSON-ready fields; the enums as their words (``"fast"``, ``"mined+random"``)."""
         d = dataclasses.asdict(self)
         d["trainer"] = self.trainer.value
+        d["backprop_mode"] = self.backprop_mode.value
         d["nongestures"] = self.nongestures.word
         return d
 

@@ -20,6 +20,8 @@ class Stage(enum.StrEnum):
     """No output of net 1 passed the accept threshold (or the feature window is still filling)."""
     NET2 = "net2"
     """Net 2 recognised a non-gesture."""
+    MOTION = "motion"
+    """Net 1 accepted a gesture but the hand was moving (:mod:`spotting.stillness`)."""
     FILTER = "filter"
     """The nets accepted a gesture but the minimum-active filter reports something else."""
 

@@ -4,7 +4,9 @@ Per sample: features [x(t), x(t−n)] → input scaling → net 1 (communicative
 accepts a pattern when its highest output reaches ``accept_threshold``; otherwise the pattern is a
 non-gesture and nothing is sent. An accepted pattern goes to net 2 (non-gestures), which has
 priority: if its highest output reaches ``reject_threshold`` the result is nothing. What survives
-goes through :class:`~spotting.min_active.MinActiveFilter`.
+goes through :class:`~spotting.min_active.MinActiveFilter`. With ``stillness_window`` set, an
+accepted pattern is dropped while the hand moves (:class:`~spotting.stillness.StillnessGate`,
+``Stage.MOTION``), before net 2.
 
 :meth:`Spotter.save` and :meth:`Spotter.load` read and write the model file of
 :mod:`spotting.model_file`; a load gives bit-identical outputs and decisions.
@@ -27,6 +29,7 @@ from spotting.min_active import MinActiveFilter
 from spotting.mlp import MLP
 from spotting.model_file import load_spotter, save_spotter
 from spotting.spot import Spot, Stage
+from spotting.stillness import StillnessGate
 
 
 class Spotter:
@@ -80,6 +83,14 @@ class Spotter:
         self.meta = dict(meta or {})
         self._features = FeatureExtractor(config.n_lag)
         self._filter = MinActiveFilter(config.min_active_k, config.release_m)
+        self._gate: StillnessGate | None = None
+        if config.stillness_window:
+            if not config.stillness_deg_s:
+                raise SpottingError(
+                    "Spotter: config.stillness_window is set but stillness_deg_s is 0 "
+                    "(the threshold is fitted by training; give it explicitly otherwise)"
+                )
+            self._gate = StillnessGate(config.stillness_window, config.stillness_deg_s)
         self._z = np.empty(scaler.n_features)
         self._zeros1 = np.zeros(net1.n_out)
         self._zeros1.setflags(write=False)
@@ -98,6 +109,8 @@ class Spotter:
         """Start a new stream: empty the feature window and the filter."""
         self._features.reset()
         self._filter.reset()
+        if self._gate is not None:
+            self._gate.reset()
         self._last = None
 
     def push(self, sample: GloveSample) -> Spot:
@@ -106,6 +119,7 @@ class Spotter:
 
     def _push(self, t: float, angles: np.ndarray) -> Spot:
         f = self._features.push_view(angles)
+        still = True if self._gate is None else self._gate.update(t, angles)
         y2 = None
         if f is None:
             y1 = self._zeros1
@@ -119,7 +133,9 @@ class Spotter:
             if y1[c] >= self._acc:
                 candidate = decision = self.gesture_classes[c]
                 rejected = None
-                if self.net2 is not None:
+                if not still:
+                    decision, rejected = None, Stage.MOTION
+                elif self.net2 is not None:
                     y2 = self.net2.forward_one(z).copy()
                     if y2.max() >= self._rej:
                         decision, rejected = None, Stage.NET2

@@ -22,6 +22,9 @@ labelled :class:`~glove.io.recording.Recording`:
   way to it. It charges an error made while approaching a gesture to that gesture — the paper's
   explanation of G6's weakness in Test 1 (the G5→G6 transition passes near G7).
   ``approach_insertions`` counts them per hold.
+- **False commands per hour** = insertions per hour of scored stream (``duration_s``): the
+  insertion rate as an operator lives it (one insertion per 1 000 gestures of the paper's test
+  sequence is about two an hour).
 - **Spurious switches** = reports that start inside a hold other than the one expected report, i.e.
   the first report of the held gesture when it was not already active at the hold's start. Flicker
   (G→none→G), a wrong gesture reported inside a hold, and switching away and back all count.
@@ -52,12 +55,14 @@ class StreamMetrics:
         insertions: every insertion, in stream order.
         gestures: the scored gesture names, in table order.
         n_samples: samples scored.
+        duration_s: time the scored stream covers [s] (samples × their mean period).
     """
 
     holds: tuple[HoldOutcome, ...]
     insertions: tuple[Insertion, ...]
     gestures: tuple[str, ...]
     n_samples: int = 0
+    duration_s: float = 0.0
     _per_gesture: dict = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -132,6 +137,13 @@ class StreamMetrics:
         return 1000.0 * self.n_insertions / self.occurrences if self.occurrences else float("nan")
 
     @property
+    def false_commands_per_hour(self) -> float:
+        """Insertions per hour of scored stream (NaN when the duration is unknown)."""
+        if self.duration_s <= 0:
+            return float("nan")
+        return 3600.0 * self.n_insertions / self.duration_s
+
+    @property
     def latencies_ms(self) -> np.ndarray:
         """Latency of every correct hold [ms]."""
         return np.array(
@@ -188,6 +200,7 @@ class StreamMetrics:
             "insertions": self.n_insertions,
             "deletions": self.deletions,
             "insertions_per_1000": self.insertions_per_1000,
+            "false_commands_per_hour": self.false_commands_per_hour,
             "spurious_switches": self.spurious_switches,
             "latency_ms": self.latency_summary_ms(),
             "per_gesture_counts": {
@@ -223,6 +236,7 @@ class StreamMetrics:
             insertions=tuple(i for p in parts for i in p.insertions),
             gestures=tuple(gestures),
             n_samples=sum(p.n_samples for p in parts),
+            duration_s=sum(p.duration_s for p in parts),
         )
 
 
@@ -393,6 +407,12 @@ def stream_metrics(
             dataclasses.replace(h, approach_insertions=int(a)) if a else h
             for h, a in zip(holds, approach, strict=True)
         ]
+    t = np.asarray(recording.t, dtype=np.float64)
+    duration = float(t[-1] - t[0]) * n / (n - 1) if n > 1 else 0.0
     return StreamMetrics(
-        holds=tuple(holds), insertions=tuple(insertions), gestures=scored, n_samples=n
+        holds=tuple(holds),
+        insertions=tuple(insertions),
+        gestures=scored,
+        n_samples=n,
+        duration_s=duration,
     )

@@ -25,7 +25,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from spotting.config import NonGestures, SpotterConfig
+from spotting.config import BackpropMode, NonGestures, SpotterConfig
 from spotting.errors import SpottingError
 from spotting.experiments.paper_values import PAPER_TESTS, PaperTest
 
@@ -53,8 +53,27 @@ simulator (1 user, seed 0, 50 repetitions = 500 gestures; mean RR / insertions /
   insertions (1 instead of 3) but more deletions (9 instead of 4).
 """
 
-CONFIG_NAMES = ("paper", "ours")
-"""The two spotter configurations every test runs."""
+PAPER_READING = "paper_online"
+"""The reading of the paper's "trained 10 000 times" that the ``paper`` configuration is: the
+per-pattern updates of eqs. 7–9 (``paper_online``), the reading that lands Test 4 in the paper's
+band where the mean-gradient ``paper_batch`` underfits it (docs/spotting.md, "Reproducing the
+paper", has both tables)."""
+
+CONFIG_NAMES = ("paper", "paper_online", "paper_batch", "ours")
+"""The spotter configurations a test can run: ``paper`` (the preset, i.e. :data:`PAPER_READING`),
+both readings of the paper's backprop, and ``ours``."""
+
+PAPER_MODES: dict[str, BackpropMode] = {
+    "paper_online": BackpropMode.ONLINE,
+    "paper_batch": BackpropMode.BATCH,
+}
+"""The backprop mode of each reading of the paper's algorithm."""
+
+
+def run_name(name: str) -> str:
+    """The configuration that is actually trained for ``name``: ``paper`` is an alias of
+    :data:`PAPER_READING` (trained once when both are asked for)."""
+    return PAPER_READING if name == "paper" else name
 
 
 @dataclass(frozen=True)
@@ -103,11 +122,14 @@ def gestures_of(gesture_set: str) -> tuple[str, ...]:
 def spotter_config(
     spec: TestSpec, name: str, *, seed: int = 0, overrides: Sequence[tuple[str, str, Any]] = ()
 ) -> SpotterConfig:
-    """The :class:`SpotterConfig` of configuration ``name`` (``"paper"``/``"ours"``) for a test,
-    with the ``(config, field, value)`` overrides that name this configuration applied last."""
-    mine = {f: v for c, f, v in overrides if c == name}
-    if name == "paper":
-        cfg = SpotterConfig.paper(n_lag=spec.n_lag)
+    """The :class:`SpotterConfig` of configuration ``name`` (one of :data:`CONFIG_NAMES`) for a
+    test, with the ``(config, field, value)`` overrides that name this configuration applied last
+    (``paper`` and :data:`PAPER_READING` are one run, so the overrides of either apply to both)."""
+    name = run_name(name)
+    names = ("paper", PAPER_READING) if name == PAPER_READING else (name,)
+    mine = {f: v for c, f, v in overrides if c in names}
+    if name in PAPER_MODES:
+        cfg = SpotterConfig.paper(n_lag=spec.n_lag, backprop_mode=PAPER_MODES[name])
         return dataclasses.replace(cfg, nongestures=spec.paper_nongestures, seed=seed, **mine)
     if name == "ours":
         return dataclasses.replace(

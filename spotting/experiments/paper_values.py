@@ -8,10 +8,13 @@ for thirty, e.g. the abstract as indexed at
 https://deepai.org/publication/real-time-and-continuous-hand-gesture-spotting-an-
 approach-based-on-artificial-neural-networks).
 
-Not known here: the per-gesture rows of Table III and the times of Table II. The paper's full text
-was not available to this project, and we do not invent numbers: those entries are ``None`` (JSON
-``null``) and the tables print them as "–". Fill them in from the paper when it is at hand; every
-consumer reads them from here.
+Test 4's computational time, 140 min on a Core 2 Duo, is quoted from the paper by the project's
+issue 12 ("Recognition beyond the paper").
+
+Not known here: the per-gesture rows of Table III and the other times of Table II. The paper's full
+text was not available to this project, and we do not invent numbers: those entries are ``None``
+(JSON ``null``) and the tables print them as "–". Fill them in from the paper when it is at hand;
+every consumer reads them from here.
 """
 
 from __future__ import annotations
@@ -63,7 +66,7 @@ PAPER_TESTS: dict[int, PaperTest] = {
     1: PaperTest(1, 98.4),
     2: PaperTest(2, 99.3),
     3: PaperTest(3, 99.8),
-    4: PaperTest(4, 96.3),
+    4: PaperTest(4, 96.3, computational_time_s=140 * 60.0),
 }
 """Test number → the paper's figures."""
 

@@ -48,6 +48,7 @@ class ConfigResult:
             "mean_trial_rr": m.mean_trial_rr_pct,
             "per_gesture_trial_rr": {g: s.trial_rr_pct for g, s in m.per_gesture.items()},
             "insertions_per_1000": m.insertions_per_1000,
+            "false_commands_per_hour": m.false_commands_per_hour,
             "spurious_switches": m.spurious_switches,
             "latency_ms": m.latency_summary_ms(),
             "spotting_us_per_sample": self.spotting_us_per_sample,

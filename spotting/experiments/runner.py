@@ -42,6 +42,7 @@ from spotting.experiments.paper_tests import (
     TESTS,
     TestSpec,
     gestures_of,
+    run_name,
     spotter_config,
 )
 from spotting.experiments.results import ConfigResult, TestResult
@@ -199,11 +200,12 @@ def run_experiments(
     if settings.sim is None:
         settings = dataclasses.replace(settings, sim=calibrated_sim())
     numbers = sorted(dict.fromkeys(tests))
-    work = [
-        (n, c, u) for n in numbers for c in dict.fromkeys(configs) for u in range(settings.users)
-    ]
-    # Longest first: the 30-gesture test, then the paper's 10 000-iteration backprop.
-    work.sort(key=lambda w: (TESTS[w[0]].gesture_set != "test4", w[1] != "paper", w[0], w[2]))
+    # ``paper`` is one of the readings: asked for together, that reading is trained once.
+    trained = list(dict.fromkeys(run_name(c) for c in configs))
+    work = [(n, c, u) for n in numbers for c in trained for u in range(settings.users)]
+    # Longest first: the 30-gesture test, then the paper's online, then its batch backprop.
+    cost = {"paper_online": 0, "paper_batch": 1}
+    work.sort(key=lambda w: (TESTS[w[0]].gesture_set != "test4", cost.get(w[1], 2), w[0], w[2]))
     outcomes: list[UserOutcome] = []
 
     def note(o: UserOutcome) -> None:
@@ -243,6 +245,7 @@ def run_experiments(
         spec = TESTS[n]
         res = TestResult(spec=spec, gestures=gestures_of(spec.gesture_set))
         for c in dict.fromkeys(configs):
-            res.results[c] = _collect(c, [o for o in outcomes if o.test == n and o.config == c])
+            mine = [o for o in outcomes if o.test == n and o.config == run_name(c)]
+            res.results[c] = _collect(c, mine)
         out[n] = res
     return out

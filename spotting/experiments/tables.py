@@ -9,7 +9,7 @@ import numpy as np
 
 from spotting.evaluation.stream_metrics import StreamMetrics
 from spotting.experiments.calibration import CALIBRATED_SIM_OVERRIDES
-from spotting.experiments.paper_tests import CONFIG_NAMES
+from spotting.experiments.paper_tests import CONFIG_NAMES, PAPER_READING
 from spotting.experiments.paper_values import PaperTest
 from spotting.experiments.results import TestResult
 from spotting.experiments.settings import ExperimentSettings
@@ -47,9 +47,35 @@ def _fmt(v: float | None, digits: int = 1) -> str:
     return f"{v:.{digits}f}"
 
 
+def _columns(results: Mapping[int, TestResult]) -> list[str]:
+    """The configurations to print, in :data:`CONFIG_NAMES` order; ``paper`` is left out when the
+    reading it is (:data:`PAPER_READING`) is printed too (the same run)."""
+    names = [c for c in CONFIG_NAMES if any(c in r.results for r in results.values())]
+    if "paper" in names and PAPER_READING in names:
+        names.remove("paper")
+    return names
+
+
+def format_test4_time(results: Mapping[int, TestResult]) -> str:
+    """One line: each configuration's Test 4 computational time beside the paper's (140 min)."""
+    r = results.get(4)
+    reported = None if r is None else r.spec.paper.computational_time_s
+    if r is None or not r.results or reported is None:
+        return ""
+    parts = []
+    for c in _columns(results):
+        if c in r.results:
+            s = r.results[c].computational_time_s
+            parts.append(f"{c} {s:.1f} s ({reported / max(1e-9, s):.0f}x faster)")
+    return (
+        f"Test 4 computational time per user's spotter: {'; '.join(parts)}; "
+        f"the paper: {reported / 60:.0f} min on a Core 2 Duo"
+    )
+
+
 def format_table_ii(results: Mapping[int, TestResult]) -> str:
     """Table II: training time (simulated demonstration), computational time (measured training)."""
-    names = [c for c in CONFIG_NAMES if any(c in r.results for r in results.values())]
+    names = _columns(results)
     head = ["test", "setup"]
     head += ["reported train [s]", "reported comp [s]"]
     for c in names:
@@ -78,8 +104,8 @@ def format_table_ii(results: Mapping[int, TestResult]) -> str:
 
 
 def format_table_iii(results: Mapping[int, TestResult]) -> str:
-    """Table III: RR per gesture [%] and mean, reported | paper | ours for every test."""
-    names = [c for c in CONFIG_NAMES if any(c in r.results for r in results.values())]
+    """Table III: RR per gesture [%] and mean, reported | each configuration for every test."""
+    names = _columns(results)
     gestures: list[str] = []
     for r in results.values():
         gestures += [g for g in r.gestures if g not in gestures]
@@ -106,7 +132,9 @@ def format_table_iii(results: Mapping[int, TestResult]) -> str:
         ("insert.", lambda m: str(m.n_insertions), lambda p: "–"),
         ("delet.", lambda m: str(m.deletions), lambda p: "–"),
         ("ins/1000", lambda m: _fmt(m.insertions_per_1000, 2), lambda p: "–"),
+        ("false/h", lambda m: _fmt(m.false_commands_per_hour, 1), lambda p: "–"),
         ("lat. ms", lambda m: _fmt(m.latency_summary_ms()["mean"], 0), lambda p: "–"),
+        ("lat. p95", lambda m: _fmt(m.latency_summary_ms()["p95"], 0), lambda p: "–"),
     ]
     rows.append(None)
     for label, fm, fp in summary:

@@ -32,10 +32,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from glove.io.recording import Recording
+from glove.io.recording import Phase, Recording
 from spotting.config import NonGestures, SpotterConfig
 from spotting.features import Scaler
 from spotting.spotter import Spotter
+from spotting.stillness import fit_max_speed, speeds_deg_s
 from spotting.training.nongestures import PAPER_PICKS, NonGestureSet, named_nongesture_classes
 from spotting.training.steps import (
     TrainProgress,
@@ -88,6 +89,26 @@ class TrainingSummary:
             "seconds": self.seconds,
             "notes": list(self.notes),
         }
+
+
+def hold_speeds(
+    recordings: Sequence[Recording], classes: Sequence[str], config: SpotterConfig
+) -> np.ndarray:
+    """The hand speed (:func:`~spotting.stillness.speeds_deg_s`, the gate's window) at every hold
+    sample of a gesture class whose whole window lies in the hold."""
+    w = config.stillness_window
+    out = []
+    for r in recordings:
+        if not r.has_truth or len(r) <= w:
+            continue
+        codes = [i for i, c in enumerate(r.class_names) if c in set(classes)]
+        held = (np.asarray(r.phase) == Phase.HOLD) & np.isin(np.asarray(r.label), codes)
+        whole = held.copy()
+        for k in range(1, w + 1):  # the sample w steps back is in the same hold too
+            whole[k:] &= held[:-k] & (np.asarray(r.label)[k:] == np.asarray(r.label)[:-k])
+        whole[:w] = False
+        out.append(speeds_deg_s(r.t, r.angles, w)[whole])
+    return np.concatenate(out) if out else np.zeros(0)
 
 
 def train_spotter(
@@ -165,7 +186,16 @@ def train_spotter(
     elif mode:
         notes += ("no non-gesture patterns: the spotter has no net 2",)
 
-    # 7. the spotter; its minimum-active filter takes k and m from the config
+    # 7. the stillness gate's threshold, from the speed on the training holds
+    if config.stillness_window and not config.stillness_deg_s:
+        config = config.replace(
+            stillness_deg_s=fit_max_speed(
+                hold_speeds(recordings, classes, config), config.stillness_scale
+            )
+        )
+        notes += (f"stillness gate: {config.stillness_deg_s:.1f} deg/s",)
+
+    # 8. the spotter; its minimum-active filter takes k and m from the config
     summary = TrainingSummary(
         gesture_classes=classes,
         nongesture_classes=ng.class_names if net2 is not None else (),

@@ -38,9 +38,12 @@ TrainProgress = Callable[[str, int, int, float], None]
 def make_trainer(
     config: SpotterConfig, progress: Callable[[int, int, float], None] | None = None
 ) -> BackpropMomentum | IRpropPlus:
-    """The trainer ``config`` asks for: the paper's backprop or iRprop+ (``"fast"``)."""
+    """The trainer ``config`` asks for: the paper's backprop (in ``config.backprop_mode``) or
+    iRprop+ (``"fast"``)."""
     if config.trainer is Trainer.BACKPROP:
-        return BackpropMomentum(config.alpha, config.beta, config.epochs, progress=progress)
+        return BackpropMomentum(
+            config.alpha, config.beta, config.epochs, mode=config.backprop_mode, progress=progress
+        )
     return IRpropPlus(config.epochs, weight_decay=config.weight_decay, progress=progress)
 
 

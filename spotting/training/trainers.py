@@ -22,7 +22,6 @@ comparison; it applies eqs. 7–9 after every pattern in a shuffled order, each 
 
 from __future__ import annotations
 
-import enum
 import logging
 import time
 from collections.abc import Callable
@@ -31,6 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from spotting.blas_threads import blas_threads
+from spotting.config import BackpropMode
 from spotting.errors import SpottingError, TrainingDataError
 from spotting.mlp import MLP
 
@@ -38,15 +38,6 @@ log = logging.getLogger(__name__)
 
 ProgressFn = Callable[[int, int, float], None]
 """``progress(epoch, epochs, mean_loss)``, called now and then during training."""
-
-
-class BackpropMode(enum.StrEnum):
-    """How :class:`BackpropMomentum` presents the patterns (the module docstring says why)."""
-
-    BATCH = "batch"
-    """One update per epoch with the mean gradient over all patterns."""
-    ONLINE = "online"
-    """One update per pattern, in a shuffled order every epoch."""
 
 
 @dataclass(frozen=True, eq=False)

@@ -172,7 +172,9 @@ def _run_model(args: argparse.Namespace) -> int:
         print(
             f"mean RR {d['mean_rr']:.2f} %, substitutions {d['substitutions']}, "
             f"deletions {d['deletions']}, "
-            f"insertions {d['insertions']} ({d['insertions_per_1000']:.2f} per 1000 gestures), "
+            f"insertions {d['insertions']} ({d['insertions_per_1000']:.2f} per 1000 gestures, "
+            f"{d['false_commands_per_hour']:.1f} false commands per hour), "
+            f"latency p95 {d['latency_ms']['p95']:.0f} ms, "
             f"spurious switches {d['spurious_switches']}; {result['push_us']:.1f} us per push "
             f"over {n_push} samples"
         )

@@ -11,11 +11,12 @@ from teleop.cli.common import UsageError
 
 HELP = "the paper's Tests 1-4 on the simulated glove: Tables II and III beside the paper's values"
 DESCRIPTION = (
-    "Runs the paper's Tests 1-4 (Neto et al., section III) on the simulated glove for two spotter "
-    "configurations, 'paper' (faithful) and 'ours' (min-active filter, automatic non-gestures, "
-    "fast trainer), and prints Table II (training time = simulated demonstration time, "
-    "computational time = training time measured here) and Table III (RR per gesture and mean) "
-    "with the paper's numbers beside."
+    "Runs the paper's Tests 1-4 (Neto et al., section III) on the simulated glove for the spotter "
+    "configurations 'paper_online' and 'paper_batch' (the paper's backprop, one update per pattern "
+    "or per epoch; 'paper' is the preset, the online reading) and 'ours' (min-active filter, "
+    "automatic non-gestures, fast trainer), and prints Table II (training time = simulated "
+    "demonstration time, computational time = training time measured here) and Table III (RR "
+    "per gesture and mean) with the paper's numbers beside."
 )
 
 
@@ -175,6 +176,8 @@ def run(args: argparse.Namespace) -> int:
     print()
     print(experiments.format_table_iii(results))
     print()
+    if line := experiments.format_test4_time(results):
+        print(line)
     print(
         f"{settings.users} user(s) x {settings.reps} repetitions of the test sequence, "
         f"{settings.train_reps} demonstrations per gesture, seed {settings.seed}; "

@@ -101,7 +101,13 @@ def run(args: argparse.Namespace) -> int:
         )
         if v is not None
     }
-    base = SpotterConfig.paper() if args.preset == "paper" else SpotterConfig.ours()
+    from spotting.experiments import PAPER_MODES, run_name
+
+    preset = run_name(args.preset)
+    if preset in PAPER_MODES:
+        base = SpotterConfig.paper(backprop_mode=PAPER_MODES[preset])
+    else:
+        base = SpotterConfig.ours()
     if (
         "trainer" in overrides
         and "epochs" not in overrides

@@ -6,7 +6,13 @@ import json
 
 import pytest
 
-from spotting.config import NONGESTURE_MODES, NonGestures, SpotterConfig, Trainer
+from spotting.config import (
+    NONGESTURE_MODES,
+    BackpropMode,
+    NonGestures,
+    SpotterConfig,
+    Trainer,
+)
 from spotting.errors import SpottingError
 
 
@@ -76,3 +82,25 @@ def test_a_config_written_with_words_before_the_enums_still_loads():
     cfg = SpotterConfig.from_dict(old)
     assert cfg.trainer is Trainer.BACKPROP and cfg.nongestures is NonGestures.MANUAL
     assert cfg.replace(nongestures="random").nongestures is NonGestures.RANDOM
+
+
+def test_backprop_mode_round_trips_as_its_word_and_old_configs_load_as_batch():
+    cfg = SpotterConfig.paper(backprop_mode="online")
+    assert cfg.backprop_mode is BackpropMode.ONLINE
+    d = json.loads(json.dumps(cfg.to_dict()))
+    assert d["backprop_mode"] == "online" and type(d["backprop_mode"]) is str
+    assert SpotterConfig.from_dict(d) == cfg
+    old = SpotterConfig().to_dict()
+    del old["backprop_mode"], old["stillness_window"], old["stillness_deg_s"]
+    del old["stillness_scale"]  # a model file header written before these fields existed
+    back = SpotterConfig.from_dict(old)
+    assert back.backprop_mode is BackpropMode.BATCH and back.stillness_window == 0
+    with pytest.raises(SpottingError, match=r"SpotterConfig.backprop_mode must be one of batch"):
+        SpotterConfig(backprop_mode="sgd")
+
+
+def test_make_trainer_passes_the_backprop_mode():
+    from spotting.training.steps import make_trainer
+
+    assert make_trainer(SpotterConfig.paper(backprop_mode="online")).mode is BackpropMode.ONLINE
+    assert make_trainer(SpotterConfig.paper(backprop_mode="batch")).mode is BackpropMode.BATCH

@@ -5,9 +5,15 @@ from __future__ import annotations
 
 import pytest
 
-from spotting.config import NonGestures, Trainer
+from spotting.config import BackpropMode, NonGestures, Trainer
 from spotting.errors import SpottingError
-from spotting.experiments.paper_tests import TESTS, gestures_of, spotter_config
+from spotting.experiments.paper_tests import (
+    PAPER_READING,
+    TESTS,
+    gestures_of,
+    run_name,
+    spotter_config,
+)
 from spotting.experiments.paper_values import PAPER_TESTS
 
 
@@ -56,6 +62,21 @@ def test_paper_and_ours_configurations():
     )
     assert ours.n_lag == 1
     with pytest.raises(
-        SpottingError, match="unknown configuration 'mine'; expected one of paper, ours"
+        SpottingError,
+        match="unknown configuration 'mine'; expected one of paper, paper_online, paper_batch, ours",
     ):
         spotter_config(TESTS[1], "mine")
+
+
+def test_both_readings_of_the_paper_differ_only_in_the_backprop_mode_and_paper_is_one_of_them():
+    online = spotter_config(TESTS[4], "paper_online", seed=2)
+    batch = spotter_config(TESTS[4], "paper_batch", seed=2)
+    assert online.backprop_mode is BackpropMode.ONLINE and batch.backprop_mode is BackpropMode.BATCH
+    assert online.replace(backprop_mode="batch") == batch
+    assert spotter_config(TESTS[4], "paper", seed=2) == spotter_config(
+        TESTS[4], PAPER_READING, seed=2
+    )
+    assert run_name("paper") == PAPER_READING and run_name("ours") == "ours"
+    # paper and its reading are one run: the overrides of either apply to it
+    assert spotter_config(TESTS[1], PAPER_READING, overrides=[("paper", "alpha", 1.0)]).alpha == 1.0
+    assert spotter_config(TESTS[1], "paper", overrides=[(PAPER_READING, "epochs", 5)]).epochs == 5

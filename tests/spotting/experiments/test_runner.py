@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import pytest
 
 from spotting.errors import SpottingError
@@ -88,3 +90,35 @@ def test_full_reproduction_of_tests_1_to_3_lands_within_1p5_points_and_g6_is_wea
 def test_full_reproduction_of_test_4_lands_within_1p5_points():
     res = run_experiments([4], ExperimentSettings(), configs=["paper"], jobs=2)
     assert abs(res[4].results["paper"].metrics.mean_rr_pct - PAPER_TESTS[4].mean_rr_pct) <= 1.5
+
+
+def test_paper_is_its_reading_run_once_and_both_readings_are_in_the_json():
+    from spotting.experiments.paper_tests import PAPER_READING
+    from spotting.experiments.tables import format_test4_time
+
+    settings = ExperimentSettings(
+        reps=1,
+        users=1,
+        train_reps=2,
+        seed=3,
+        spotter_overrides=(("paper_online", "epochs", 20), ("paper_batch", "epochs", 20)),
+    )
+    seen: list[str] = []
+    res = run_experiments(
+        [4], settings, configs=["paper", "paper_online", "paper_batch"], progress=seen.append
+    )
+    assert len(seen) == 2  # paper and its reading are one job
+    r = res[4].results
+    assert json.dumps(r["paper"].metrics.to_dict()) == json.dumps(
+        r[PAPER_READING].metrics.to_dict()
+    )  # as JSON: NaN latencies compare equal
+    assert r["paper_online"].spotter_config.backprop_mode == "online"
+    assert r["paper_batch"].spotter_config.backprop_mode == "batch"
+    doc = results_to_json(res, settings)["tests"]["4"]
+    assert set(doc["paper"]) == set(doc["paper_online"]) == set(doc["paper_batch"])
+    assert "false_commands_per_hour" in doc["paper_batch"] and "p95" in doc["paper"]["latency_ms"]
+    assert "paper " not in format_table_ii(res).splitlines()[1] + " "  # printed once, as its reading
+    line = format_test4_time(res)
+    assert "the paper: 140 min" in line and "paper_batch" in line
+    only = run_experiments([4], settings, configs=["paper_batch"])
+    assert set(only[4].results) == {"paper_batch"}
