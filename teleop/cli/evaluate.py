@@ -90,7 +90,27 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="N",
         help="UC2017: seed (default: %(default)s)",
     )
+    parser.add_argument(
+        "--enroll-ks",
+        type=_ks,
+        default=(1, 3, 5),
+        metavar="K,K,...",
+        help="UC2017: also 'ours' adapted with K labelled snapshots per class of the held-out "
+        "user (louo.enrolled.K; 'none' to skip; default: 1,3,5)",
+    )
     add_common(parser, json_out=True, quiet=True)
+
+
+def _ks(text: str) -> tuple[int, ...]:
+    if text.strip().lower() == "none":
+        return ()
+    try:
+        out = tuple(int(x) for x in text.split(",") if x.strip())
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected K,K,... or none, got {text!r}") from None
+    if not out or any(k < 1 for k in out):
+        raise argparse.ArgumentTypeError(f"each K must be >= 1, got {text!r}")
+    return out
 
 
 def run(args: argparse.Namespace) -> int:
@@ -206,6 +226,13 @@ def _run_uc2017(args: argparse.Namespace) -> int:
     result = evaluate_louo(data, settings, progress=lambda msg: bar.update(1, msg))
     bar.done()
     louo = result["louo"]
+    if args.enroll_ks:
+        from spotting.experiments.uc2017_enrolled import evaluate_louo_enrolled
+
+        enrolled = evaluate_louo_enrolled(data, args.enroll_ks, settings)
+        louo["enrolled"] = enrolled["enrolled"]
+        result["details"]["enrolled"] = enrolled["details"]  # its method: "ours adapted: ..."
+        result["details"]["seconds"]["enrolled"] = enrolled["details"]["seconds"]
     print(
         f"UC2017 leave-one-user-out, {len(data)} snapshots, "
         f"users {', '.join(str(u) for u in data.users)} "
@@ -224,6 +251,16 @@ def _run_uc2017(args: argparse.Namespace) -> int:
             + " ".join(f"{louo[c]['per_user'][u]:6.1f}" for u in users)
             + f" {o['recognised']:9.1f} {o['false_accept']:9.1f}"
             + f" {result['details']['seconds'][c]:7.1f}"
+        )
+    per_k_s = result["details"]["seconds"].get("enrolled", 0.0) / max(1, len(args.enroll_ks))
+    for k, e in louo.get("enrolled", {}).items():
+        acc = "–" if e["accuracy"] is None else f"{e['accuracy']:.1f}"
+        print(
+            f"{'ours k=' + k:>8} {acc:>9} "
+            + " ".join(
+                f"{e['per_user'][u]:6.1f}" if u in e["per_user"] else f"{'–':>6}" for u in users
+            )
+            + f" {'':>9} {'':>9} {per_k_s:7.1f}"
         )
     print(
         "anchors (scikit-learn, 8 users): MLP 87.0 %, random forest 91.0 % LOUO; "

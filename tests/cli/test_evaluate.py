@@ -126,12 +126,20 @@ def test_evaluate_uc2017_louo_writes_the_issues_json(tmp_path, capsys):
     assert rc == 0
     out = capsys.readouterr().out
     assert "leave-one-user-out" in out and "x(t-n) := x(t)" in out
-    louo = json.loads(js.read_text())["louo"]
-    assert set(louo) == {"paper", "ours", "open_set"}
+    doc = json.loads(js.read_text())
+    louo = doc["louo"]
+    assert set(louo) == {"paper", "ours", "open_set", "enrolled"}
     assert set(louo["paper"]["per_user"]) == {"1", "2"} and set(louo["open_set"]["ours"]) == {
         "recognised",
         "false_accept",
     }
+    # k = 1, 3, 5 beside k = 0; with 3 snapshots per class only k = 1 leaves any to score
+    assert set(louo["enrolled"]) == {"1", "3", "5"}
+    assert set(louo["enrolled"]["1"]) == {"accuracy", "per_user"}
+    assert set(louo["enrolled"]["1"]["per_user"]) == {"1", "2"}
+    assert louo["enrolled"]["5"]["accuracy"] is None
+    assert doc["details"]["enrolled"]["method"].startswith("ours adapted")
+    assert "ours k=1" in out
 
 
 def test_snapshot_recordings_get_static_accuracy_with_open_set_rates(tmp_path, capsys):
