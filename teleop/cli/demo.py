@@ -17,7 +17,10 @@ DESCRIPTION = (
     "operator performs --task by gestures through the whole pipeline (glove, spotter, Table I, "
     "jogging, cell): pick-place puts the medium box on the tray, poses saves two poses, returns "
     "and loops, all does both. Writes DIR/demo.rrd (Rerun), DIR/summary.json and DIR/spotter.npz, "
-    "prints a report and the command that opens the recording. Exit status 1 when the task failed."
+    "prints a report and the command that opens the recording. Exit status 1 when the task failed. "
+    "With --enroll K the spotter is instead the population spotter (trained once on simulated "
+    "users, cached in --population, default DIR/population.npz) enrolled from K demonstrations "
+    "of every gesture of --user."
 )
 
 
@@ -42,6 +45,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default="hold",
         help="hold-to-jog (default) or latched",
     )
+    parser.add_argument(
+        "--enroll",
+        type=common.positive_int,
+        metavar="K",
+        help="enroll the population spotter from K demonstrations per gesture instead of "
+        "training on 20",
+    )
+    parser.add_argument(
+        "--population",
+        type=Path,
+        metavar="MODEL",
+        help="with --enroll: the population model (built and written here when missing; "
+        "default DIR/population.npz)",
+    )
     common.add_common(parser, json_out=True)
 
 
@@ -58,16 +75,27 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"--out {out}: folder {out.parent} does not exist")
     out.mkdir(exist_ok=True)
 
-    from teleop.operator.demo import demo_user, run_demo, train_demo_spotter
+    from teleop.operator.demo import demo_user, enroll_demo_spotter, run_demo, train_demo_spotter
     from teleop.operator.tasks import task_by_name
 
     wall0 = time.perf_counter()
     task = task_by_name(args.task)
     user = demo_user(args.user)
     cache = out / "spotter.npz"
-    _say(args, f"demo: training the spotter of user {args.user} (seed {args.seed}) ...")
-    spotter, trained, train_s = train_demo_spotter(user, args.seed, cache=cache)
-    how = f"trained in {train_s:.1f} s" if trained else f"loaded from {cache}"
+    if args.enroll is None:
+        _say(args, f"demo: training the spotter of user {args.user} (seed {args.seed}) ...")
+        spotter, trained, train_s = train_demo_spotter(user, args.seed, cache=cache)
+        how = f"trained in {train_s:.1f} s" if trained else f"loaded from {cache}"
+    else:
+        pop = args.population if args.population is not None else out / "population.npz"
+        _say(args, f"demo: enrolling user {args.user} from {args.enroll} demonstration(s) ...")
+        spotter, built, train_s = enroll_demo_spotter(
+            user, args.seed, args.enroll, population_cache=pop
+        )
+        spotter.save(cache)
+        trained = True
+        state = "built" if built else "loaded"
+        how = f"enrolled in {train_s:.1f} s (population model {state}: {pop})"
     _say(args, f"demo: spotter {how}")
     _say(args, f"demo: the operator performs {task.name!r} ({args.mode}) ...")
     progress = common.Progress("demo session [s]", quiet=args.quiet)
@@ -81,6 +109,7 @@ def run(args: argparse.Namespace) -> int:
     wall = time.perf_counter() - wall0
     doc = result.to_dict()
     doc["spotter_trained"] = trained
+    doc["enroll_k"] = args.enroll
     doc["training_s"] = train_s
     doc["wall_s"] = wall
     doc["realtime_factor"] = result.sim_s / result.session_wall_s if result.session_wall_s else None

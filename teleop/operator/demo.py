@@ -4,7 +4,8 @@ performs a task through the whole pipeline (glove → spotter → Table I → jo
 Seeds: the synthetic users are the population of seed :data:`POPULATION_SEED` (user N is the same
 person whatever ``seed``); ``seed`` draws the demonstrations, the spotter's training and the
 session's glove. The spotter is the ``ours`` configuration (:meth:`SpotterConfig.ours`), trained on
-20 demonstrations of each of the ten gestures of Table I.
+20 demonstrations of each of the ten gestures of Table I; or, with :func:`enroll_demo_spotter`, the
+population spotter (:mod:`spotting.training.population`) enrolled from ``k`` demonstrations of each.
 """
 
 from __future__ import annotations
@@ -41,6 +42,7 @@ __all__ = [
     "TRAIN_REPS",
     "DemoResult",
     "demo_user",
+    "enroll_demo_spotter",
     "run_demo",
     "train_demo_spotter",
 ]
@@ -111,6 +113,41 @@ def train_demo_spotter(
     if cache is not None:
         spotter.save(cache)
     return spotter, True, time.perf_counter() - t0
+
+
+def enroll_demo_spotter(
+    user: SyntheticUser, seed: int, k: int, *, population_cache: Path | None = None
+) -> tuple[Spotter, bool, float]:
+    """The population spotter of the ten gestures (built once, kept in ``population_cache``),
+    enrolled to ``user`` from ``k`` simulated demonstrations of every gesture.
+
+    Returns:
+        (enrolled spotter, whether the population model was built now, wall time [s] of building
+        and enrolling).
+    """
+    from spotting.experiments.enrollment_study import build_population_model
+    from spotting.training.enrollment import enroll
+
+    if isinstance(k, bool) or not isinstance(k, int) or k < 1:
+        raise SpottingError(f"enroll_demo_spotter: k must be an integer >= 1, got {k!r}")
+    t0 = time.perf_counter()
+    model: Spotter | None = None
+    if population_cache is not None and population_cache.is_file():
+        try:
+            model = Spotter.load(population_cache)
+        except SpottingError as exc:
+            log.warning("population model %s unreadable (%s): rebuilding", population_cache, exc)
+    built = model is None
+    if model is None:
+        model = build_population_model(n_lag=SpotterConfig.ours().n_lag)
+        if population_cache is not None:
+            model.save(population_cache)
+    rng = np.random.default_rng([seed, user.user_id, 2])
+    script = training_demonstrations(PAPER_GESTURES, reps=k, rng=rng)
+    demos = simulate_session(script, user, seed=int(rng.integers(2**31)))
+    spotter, _map = enroll(model, demos, k)
+    spotter.meta["demo"] = {"seed": seed, "user": user.user_id, "enroll_k": k}
+    return spotter, built, time.perf_counter() - t0
 
 
 @dataclass

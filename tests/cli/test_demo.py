@@ -75,3 +75,36 @@ def test_an_out_that_is_a_file_exits_2(tmp_path, capsys):
     assert main(["demo", "--out", str(f), "--quiet"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "not a folder" in err[0]
+
+
+def test_demo_enroll_uses_the_given_population_model_and_k_demonstrations(tmp_path, capsys):
+    from glove.sim.handshapes import PAPER_GESTURES
+    from spotting.config import SpotterConfig
+    from spotting.training.population import simulate_population, train_population
+
+    sessions = simulate_population(PAPER_GESTURES, n_users=2, demos=2, seed=5)
+    pop = train_population(
+        sessions, SpotterConfig.ours(epochs=40, random_shapes=200), PAPER_GESTURES
+    )
+    path = pop.save(tmp_path / "pop.npz")
+    before = path.read_bytes()
+    out = tmp_path / "out"
+    argv = ["demo", "--out", str(out), "--task", "poses", "--enroll", "1", "--population"]
+    rc = main([*argv, str(path), "--quiet"])
+    assert rc in (0, 1)  # a 2-user, 40-epoch population may or may not do the task
+    doc = json.loads((out / "summary.json").read_text())
+    assert doc["enroll_k"] == 1 and doc["spotter_trained"]
+    from spotting.spotter import Spotter
+
+    enrolled = Spotter.load(out / "spotter.npz")
+    assert enrolled.meta["enrolled"]["k"] == 1 and enrolled.meta["demo"]["enroll_k"] == 1
+    assert path.read_bytes() == before  # loaded, not rebuilt
+
+
+@pytest.mark.slow  # builds the population model (~15 s of CPU) and runs the demo
+def test_demo_enroll_1_does_the_pick_place_task(tmp_path):
+    out = tmp_path / "out"
+    argv = ["demo", "--out", str(out), "--task", "pick-place", "--enroll", "1", "--seed", "1"]
+    assert main([*argv, "--quiet"]) == 0
+    doc = json.loads((out / "summary.json").read_text())
+    assert doc["task_success"] and (out / "population.npz").is_file()
