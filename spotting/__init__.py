@@ -9,6 +9,7 @@ from spotting.min_active import MinActiveFilter
 from spotting.mlp import MLP, sigmoid
 from spotting.spot import Spot, Stage
 from spotting.spotter import Spotter
+from spotting.stillness import StillnessGate
 from spotting.training.nongestures import NonGestureSet
 from spotting.training.pipeline import TrainingSummary, train_spotter
 from spotting.training.trainers import (
@@ -38,6 +39,7 @@ __all__ = [
     "SpotterConfig",
     "SpottingError",
     "Stage",
+    "StillnessGate",
     "TrainReport",
     "Trainer",
     "TrainingDataError",

@@ -63,7 +63,8 @@ def test_paper_and_ours_configurations():
     assert ours.n_lag == 1
     with pytest.raises(
         SpottingError,
-        match="unknown configuration 'mine'; expected one of paper, paper_online, paper_batch, ours",
+        match="unknown configuration 'mine'; expected one of paper, paper_online, paper_batch, "
+        "ours",
     ):
         spotter_config(TESTS[1], "mine")
 

@@ -117,7 +117,9 @@ def test_paper_is_its_reading_run_once_and_both_readings_are_in_the_json():
     doc = results_to_json(res, settings)["tests"]["4"]
     assert set(doc["paper"]) == set(doc["paper_online"]) == set(doc["paper_batch"])
     assert "false_commands_per_hour" in doc["paper_batch"] and "p95" in doc["paper"]["latency_ms"]
-    assert "paper " not in format_table_ii(res).splitlines()[1] + " "  # printed once, as its reading
+    assert (
+        "paper " not in format_table_ii(res).splitlines()[1] + " "
+    )  # printed once, as its reading
     line = format_test4_time(res)
     assert "the paper: 140 min" in line and "paper_batch" in line
     only = run_experiments([4], settings, configs=["paper_batch"])
