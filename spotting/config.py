@@ -216,11 +216,18 @@ class SpotterConfig:
     def paper(cls, n_lag: int = 3, **overrides: Any) -> SpotterConfig:
         """The paper's spotter: backprop α = β = 0.1 for 10 000 epochs, no filter, no net 2.
 
+        The updates are per pattern (eqs. 7–9 as written, ``backprop_mode=ONLINE``): measured on
+        the calibrated simulator (seed 0, 1 user) this reading lands all four tests within 1.5
+        points of the paper (mean RR 99.7 / 99.7 / 99.0 / 97.4 % against 98.4 / 99.3 / 99.8 /
+        96.3), where one mean-gradient update per epoch (``backprop_mode="batch"``) underfits
+        Test 4's 30 classes (55.5 %); docs/spotting.md has both tables.
         Test 3 adds the manual non-gestures: ``SpotterConfig.paper(nongestures="manual")``.
         One pattern per demonstration (the middle of each hold) and one all-zero negative per
         transition.
         """
-        return cls(n_lag=n_lag, **overrides)
+        base: dict[str, Any] = dict(n_lag=n_lag, backprop_mode=BackpropMode.ONLINE)
+        base.update(overrides)
+        return cls(**base)
 
     @classmethod
     def ours(cls, n_lag: int = 3, **overrides: Any) -> SpotterConfig:

@@ -22,6 +22,7 @@ class ConfigResult:
         training_time_s: mean simulated demonstration time of the training data per user [s]
             (Table II).
         computational_time_s: mean measured training time per user's spotter [s] (Table II).
+        computational_cpu_s: the same as CPU time of the training process [s].
         spotting_us_per_sample: measured decision time per glove sample [µs].
     """
 
@@ -32,6 +33,7 @@ class ConfigResult:
     training_time_s: float
     computational_time_s: float
     spotting_us_per_sample: float
+    computational_cpu_s: float = float("nan")
 
     def to_dict(self) -> dict[str, Any]:
         """This configuration's entry of the ``reproduce --json`` document."""
@@ -43,6 +45,7 @@ class ConfigResult:
             "insertions": m.n_insertions,
             "deletions": m.deletions,
             "computational_time_s": self.computational_time_s,
+            "computational_cpu_s": self.computational_cpu_s,
             "training_time_s": self.training_time_s,
             "occurrences": m.occurrences,
             "mean_trial_rr": m.mean_trial_rr_pct,

@@ -73,6 +73,7 @@ class UserOutcome:
     spotter_config: SpotterConfig
     training_time_s: float
     computational_time_s: float
+    computational_cpu_s: float
     spotting_s: float
     n_samples: int
 
@@ -92,7 +93,9 @@ def run_user(
         spec, name, seed=derive_seed(seed, spec.number, user_index, 3), overrides=overrides
     )
     recordings = training_recordings(ud, cfg)
+    cpu0 = time.process_time()  # the job's own CPU: wall time says little on a loaded machine
     spotter, summary = train_spotter(recordings, cfg, gestures=gestures)
+    cpu_s = time.process_time() - cpu0
     t0 = time.perf_counter()
     spots = spotter.run(ud.test)
     spot_s = time.perf_counter() - t0
@@ -105,6 +108,7 @@ def run_user(
         spotter_config=cfg,
         training_time_s=sum(demonstration_time_s(r) for r in recordings),
         computational_time_s=float(summary.seconds),
+        computational_cpu_s=cpu_s,
         spotting_s=spot_s,
         n_samples=len(ud.test),
     )
@@ -168,6 +172,7 @@ def _collect(name: str, outs: list[UserOutcome]) -> ConfigResult:
         per_user={o.user_id: o.metrics for o in outs},
         training_time_s=float(np.mean([o.training_time_s for o in outs])),
         computational_time_s=float(np.mean([o.computational_time_s for o in outs])),
+        computational_cpu_s=float(np.mean([o.computational_cpu_s for o in outs])),
         spotting_us_per_sample=1e6
         * sum(o.spotting_s for o in outs)
         / max(1, sum(o.n_samples for o in outs)),

@@ -57,7 +57,8 @@ def _columns(results: Mapping[int, TestResult]) -> list[str]:
 
 
 def format_test4_time(results: Mapping[int, TestResult]) -> str:
-    """One line: each configuration's Test 4 computational time beside the paper's (140 min)."""
+    """One line: each configuration's Test 4 computational time (wall and CPU) beside the paper's
+    (140 min)."""
     r = results.get(4)
     reported = None if r is None else r.spec.paper.computational_time_s
     if r is None or not r.results or reported is None:
@@ -66,7 +67,10 @@ def format_test4_time(results: Mapping[int, TestResult]) -> str:
     for c in _columns(results):
         if c in r.results:
             s = r.results[c].computational_time_s
-            parts.append(f"{c} {s:.1f} s ({reported / max(1e-9, s):.0f}x faster)")
+            cpu = r.results[c].computational_cpu_s
+            parts.append(
+                f"{c} {s:.1f} s (CPU {cpu:.1f} s, {reported / max(1e-9, cpu):.0f}x faster)"
+            )
     return (
         f"Test 4 computational time per user's spotter: {'; '.join(parts)}; "
         f"the paper: {reported / 60:.0f} min on a Core 2 Duo"

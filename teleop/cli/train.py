@@ -69,6 +69,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--seed", type=int, metavar="N", help="seed of every random choice (default: the preset's)"
     )
+    parser.add_argument(
+        "--stillness",
+        type=int,
+        metavar="W",
+        help="stillness gate: accept no gesture while the hand speed over the last W samples is "
+        "above 1.5 x the 95th percentile of the training holds' (0 = off; default: the preset's)",
+    )
     add_common(parser, json_out=True, quiet=True)
 
 
@@ -98,6 +105,7 @@ def run(args: argparse.Namespace) -> int:
             ("min_active_k", args.min_active),
             ("release_m", args.release),
             ("seed", args.seed),
+            ("stillness_window", args.stillness),
         )
         if v is not None
     }

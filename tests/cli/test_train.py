@@ -106,7 +106,17 @@ def test_paper_preset_with_overrides(train_file, tmp_path, capsys):
         "NG3",
     )
     assert (spotter.config.min_active_k, spotter.config.release_m) == (3, 2)
+    assert spotter.config.backprop_mode == "online"  # the paper preset is the per-pattern reading
     assert "net 2: 3 non-gesture classes" in capsys.readouterr().out
+
+
+def test_paper_batch_preset_and_the_stillness_gate(train_file, tmp_path):
+    out = tmp_path / "batch"
+    argv = ["train", "--data", str(train_file), "--out", str(out), "--preset", "paper_batch"]
+    assert main([*argv, "--epochs", "50", "--stillness", "3", "--quiet"]) == 0
+    cfg = Spotter.load(tmp_path / "batch.npz").config
+    assert cfg.backprop_mode == "batch" and cfg.trainer == "backprop"
+    assert cfg.stillness_window == 3 and cfg.stillness_deg_s > 0  # fitted on the training holds
 
 
 def test_switching_trainer_takes_that_trainers_default_epochs(train_file, tmp_path):
