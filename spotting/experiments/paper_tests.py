@@ -31,10 +31,11 @@ from spotting.experiments.paper_values import PAPER_TESTS, PaperTest
 
 OURS_OVERRIDES: dict[str, Any] = {
     "nongestures": NonGestures.RANDOM,
-    "patterns_per_hold": 3,
+    "patterns_per_hold": 10,
     "negatives_per_transition": 1,
-    "accept_threshold": 0.3,
+    "accept_threshold": 0.15,
     "min_active_k": 12,
+    "stillness_window": 3,
 }
 """Where ``ours`` departs from :meth:`SpotterConfig.ours`, measured on Test 2 with the calibrated
 simulator (1 user, seed 0, 50 repetitions = 500 gestures; mean RR / insertions / deletions):
@@ -51,6 +52,20 @@ simulator (1 user, seed 0, 50 repetitions = 500 gestures; mean RR / insertions /
   8 / threshold 0.5: 99.2 % / 3 / 4; k 12 / 0.35: 99.4 % / 3 / 2; k 12 / 0.3: 99.8 % / 5 / 0).
 - A free session of gesture-to-gesture moves as extra negatives was tried and dropped: fewer
   insertions (1 instead of 3) but more deletions (9 instead of 4).
+
+Then the stillness gate (:mod:`spotting.stillness`), tuned on seed 0 only (2 users, 50
+repetitions; the same nets for every gate setting; Test 2 / Test 4 mean RR, insertions per 1 000,
+latency p95):
+
+- without the gate (the settings above with 3 patterns per hold, threshold 0.3): 99.5 % / 9 /
+  45 ms and 98.3 % / 25.7 / 45 ms;
+- ``stillness_window=3``, threshold 1.5 × the 95th percentile of the training holds' speed: 99.4 %
+  / 0 / 165 ms and 98.3 % / 0 / 164 ms — every insertion gone (scale 1.0: RR 98.9 / 97.7 %,
+  holds lost; 2.5: 3 insertions in Test 4; window 6: the same counts, 45 ms later; k = 8 or 6
+  with the gate: 4 or 8 insertions in Test 4, so k stays 12);
+- with the gate holding insertions off, net 1 can accept more: ``patterns_per_hold=10`` gives
+  99.8 % / 0 and 98.7 % / 0; ``accept_threshold`` 0.2 / 0.15 then 98.9 / 99.1 % in Test 4 (Test 2
+  unchanged), still 0 insertions. 3 negatives per movement instead of 1: Test 2 99.7 %, dropped.
 """
 
 PAPER_READING = "paper_online"

@@ -25,7 +25,7 @@ def test_reproduce_help_lists_the_options(capsys):
         (["--tests", "a"], "expected test numbers like 1,2,3,4"),
         (["--reps", "0"], "expected a positive integer, got '0'"),
         (["--users", "-2"], "expected a positive integer, got '-2'"),
-        (["--configs", "mine"], "configurations must be among paper,ours"),
+        (["--configs", "mine"], "configurations must be among paper,paper_online,paper_batch,ours"),
     ],
 )
 def test_reproduce_rejects_bad_options_with_exit_2(argv, message, capsys):
@@ -92,15 +92,19 @@ def test_reproduce_tiny_run_prints_both_tables_and_writes_the_json_keys(tmp_path
     assert rc == 0
     out = capsys.readouterr().out
     assert "Table II" in out and "Table III" in out
-    assert "T1 rep." in out and "T3 ours" in out
+    assert "T1 rep." in out and "T3 ours" in out and "T3 paper_batch" in out
+    assert "T1 paper " not in out  # paper is paper_online, printed once
     doc = json.loads(out_json.read_text())
     assert set(doc["tests"]) == {"1", "3"}
     t1 = doc["tests"]["1"]
     assert t1["paper_reported"]["mean_rr"] == 98.4
     assert set(t1["paper_reported"]["per_gesture"]) == {f"G{i}" for i in range(1, 11)}
-    for cfg in ("paper", "ours"):
+    for cfg in ("paper", "paper_online", "paper_batch", "ours"):
         entry = t1[cfg]
+        assert set(entry) == set(t1["paper"]), cfg  # the same fields for every configuration
         for key in (
+            "false_commands_per_hour",
+            "insertions_per_1000",
             "mean_rr",
             "per_gesture",
             "substitutions",
