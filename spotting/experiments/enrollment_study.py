@@ -48,10 +48,18 @@ learns a gesture-to-gesture transition); 30: Tests 1 and 2 99.67 / 0.0 each; 60:
 """
 
 
+ENROLLMENT_MEASURED = {"patterns_per_hold": 3, "accept_threshold": 0.3, "stillness_window": 0}
+"""The settings of ``ours`` the enrollment curve was measured with, kept for the population model:
+the stillness gate came later, and its threshold, fitted on the population's mapped holds, is not
+yet measured against an enrolled user's own speeds."""
+
+
 def population_config(n_lag: int, *, seed: int = 0):
-    """``ours`` (the spotter of the reproduction) with feature lag ``n_lag``."""
+    """``ours`` (the spotter of the reproduction) with feature lag ``n_lag`` and
+    :data:`ENROLLMENT_MEASURED`."""
     spec = runner.TESTS[1 if n_lag == 1 else 2]
-    return runner.spotter_config(spec, "ours", seed=seed).replace(n_lag=n_lag)
+    cfg = runner.spotter_config(spec, "ours", seed=seed)
+    return cfg.replace(n_lag=n_lag, **ENROLLMENT_MEASURED)
 
 
 def build_population_model(
