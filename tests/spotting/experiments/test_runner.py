@@ -82,14 +82,66 @@ def test_full_reproduction_of_tests_1_to_3_lands_within_1p5_points_and_g6_is_wea
 
 
 @pytest.mark.slow
+def test_full_reproduction_of_test_4_with_the_papers_online_backprop_lands_within_1p5_points():
+    res = run_experiments([4], ExperimentSettings(), configs=["paper"], jobs=2)
+    r = res[4].results["paper"]
+    assert r.spotter_config.backprop_mode == "online"
+    assert abs(r.metrics.mean_rr_pct - PAPER_TESTS[4].mean_rr_pct) <= 1.5
+    # the issue's budget for one net of Test 4 (10 000 online epochs): 84 s, as CPU time
+    assert r.computational_cpu_s <= 84.0, r.computational_cpu_s
+
+
+@pytest.mark.slow
 @pytest.mark.xfail(
     strict=True,
-    reason="known gap: the paper's net (batch backprop, 10 000 iterations) underfits "
-    "30 classes; RR ~55 % against the paper's 96.3 % (README)",
+    reason="known gap of the other reading: one mean-gradient update per epoch (10 000 epochs, "
+    "alpha 0.1) underfits 30 classes; RR ~55 % against the paper's 96.3 % (docs/spotting.md)",
 )
-def test_full_reproduction_of_test_4_lands_within_1p5_points():
-    res = run_experiments([4], ExperimentSettings(), configs=["paper"], jobs=2)
-    assert abs(res[4].results["paper"].metrics.mean_rr_pct - PAPER_TESTS[4].mean_rr_pct) <= 1.5
+def test_full_reproduction_of_test_4_with_batch_backprop_lands_within_1p5_points():
+    res = run_experiments([4], ExperimentSettings(), configs=["paper_batch"], jobs=2)
+    assert (
+        abs(res[4].results["paper_batch"].metrics.mean_rr_pct - PAPER_TESTS[4].mean_rr_pct) <= 1.5
+    )
+
+
+UNSEEN = ExperimentSettings(users=3, seed=1)
+"""``ours`` was tuned on seed 0: the issue's targets are checked on seed 1, 3 users."""
+
+TEN_GESTURES_GAP = (
+    "known gap: ours reaches 99.93 / 99.90 % on Tests 1-2 but 99.80 % on Test 3 (5 deletions and "
+    "1 substitution in 3 000 holds; Test 3's ours is Test 2's with another training seed), "
+    "short of 99.9 % (seed 1, 3 users; docs/spotting.md)"
+)
+THIRTY_GESTURES_GAP = (
+    "known gap: ours reaches 99.19 % on Test 4 (57 substitutions, 16 deletions in 9 000 holds: net "
+    "1 confuses similar gestures while they are held), short of 99.5 % (seed 1, 3 users)"
+)
+
+
+@pytest.fixture(scope="module")
+def ours_unseen():
+    return run_experiments([1, 2, 3, 4], UNSEEN, configs=["ours"], jobs=2)
+
+
+@pytest.mark.slow
+def test_ours_makes_at_most_one_false_command_per_1000_gestures_on_unseen_users(ours_unseen):
+    for n, r in ours_unseen.items():
+        m = r.results["ours"].metrics
+        assert m.insertions_per_1000 <= 1.0, (n, m.insertions_per_1000)
+        assert m.false_commands_per_hour <= 2.5, (n, m.false_commands_per_hour)
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason=TEN_GESTURES_GAP)
+def test_ours_recognises_at_least_99p9_percent_of_ten_gestures_on_unseen_users(ours_unseen):
+    for n in (1, 2, 3):
+        assert ours_unseen[n].results["ours"].metrics.mean_rr_pct >= 99.9, n
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason=THIRTY_GESTURES_GAP)
+def test_ours_recognises_at_least_99p5_percent_of_thirty_gestures_on_unseen_users(ours_unseen):
+    assert ours_unseen[4].results["ours"].metrics.mean_rr_pct >= 99.5
 
 
 def test_paper_is_its_reading_run_once_and_both_readings_are_in_the_json():
