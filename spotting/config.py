@@ -88,6 +88,15 @@ NONGESTURE_MODES = ("none", "manual", "mined", "random", "mined+random")
 """The non-gesture modes the presets and the CLI use (any ``+`` combination of sources parses)."""
 
 
+ADDED_FIELDS: dict[str, Any] = {
+    "backprop_mode": "batch",
+    "stillness_window": 0,
+    "stillness_deg_s": 0.0,
+    "stillness_scale": 1.5,
+}
+"""Fields added after the first model files, with the defaults those files mean."""
+
+
 @dataclass(frozen=True)
 class SpotterConfig:
     """Settings of the two-network spotter and of :func:`spotting.training.pipeline.train_spotter`.
@@ -258,11 +267,19 @@ class SpotterConfig:
         return dataclasses.replace(self, **changes)
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready fields; the enums as their words (``"fast"``, ``"mined+random"``)."""
+        """JSON-ready fields; the enums as their words (``"fast"``, ``"mined+random"``).
+
+        The fields of :data:`ADDED_FIELDS` are left out while they hold their defaults, so a model
+        that does not use them is written byte for byte as before they existed (and older readers
+        still load it).
+        """
         d = dataclasses.asdict(self)
         d["trainer"] = self.trainer.value
         d["backprop_mode"] = self.backprop_mode.value
         d["nongestures"] = self.nongestures.word
+        for name, default in ADDED_FIELDS.items():
+            if d[name] == default:
+                del d[name]
         return d
 
     @classmethod

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import pytest
@@ -90,10 +91,11 @@ def test_backprop_mode_round_trips_as_its_word_and_old_configs_load_as_batch():
     d = json.loads(json.dumps(cfg.to_dict()))
     assert d["backprop_mode"] == "online" and type(d["backprop_mode"]) is str
     assert SpotterConfig.from_dict(d) == cfg
-    old = SpotterConfig().to_dict()
-    del old["backprop_mode"], old["stillness_window"], old["stillness_deg_s"]
-    del old["stillness_scale"]  # a model file header written before these fields existed
-    back = SpotterConfig.from_dict(old)
+    old = SpotterConfig().to_dict()  # at their defaults the added fields are not written ...
+    assert not {"backprop_mode", "stillness_window", "stillness_deg_s", "stillness_scale"} & set(
+        old
+    )
+    back = SpotterConfig.from_dict(old)  # ... and a header without them loads as before
     assert back.backprop_mode is BackpropMode.BATCH and back.stillness_window == 0
     with pytest.raises(SpottingError, match=r"SpotterConfig.backprop_mode must be one of batch"):
         SpotterConfig(backprop_mode="sgd")
@@ -104,3 +106,10 @@ def test_make_trainer_passes_the_backprop_mode():
 
     assert make_trainer(SpotterConfig.paper(backprop_mode="online")).mode is BackpropMode.ONLINE
     assert make_trainer(SpotterConfig.paper(backprop_mode="batch")).mode is BackpropMode.BATCH
+
+
+def test_the_added_fields_defaults_are_the_dataclass_defaults():
+    from spotting.config import ADDED_FIELDS
+
+    d = dataclasses.asdict(SpotterConfig())
+    assert {k: d[k] for k in ADDED_FIELDS} == ADDED_FIELDS
