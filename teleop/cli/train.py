@@ -14,7 +14,8 @@ DESCRIPTION = (
     "a class are positives of net 1; transitions and rests are its all-zero negatives; net 2 is "
     "trained on non-gestures (manual picks, mined false accepts, random hand shapes, or classes "
     "named in a recording's meta['nongesture_classes']). --preset paper is the paper's spotter "
-    "(backprop alpha=beta=0.1, 10 000 epochs, no filter, no net 2); --preset ours adds iRprop+, "
+    "(per-pattern backprop alpha=beta=0.1, 10 000 epochs, no filter, no net 2; paper_batch: one "
+    "mean-gradient update per epoch); --preset ours adds iRprop+, "
     "mined+random non-gestures and the minimum-active filter. Options given explicitly override "
     "the preset."
 )
