@@ -10,6 +10,7 @@ from spotting.mlp import MLP, sigmoid
 from spotting.spot import Spot, Stage
 from spotting.spot_arrays import SpotArrays
 from spotting.spotter import Spotter
+from spotting.stillness import StillnessGate
 from spotting.training.nongestures import NonGestureSet
 from spotting.training.pipeline import TrainingSummary, train_spotter
 from spotting.training.trainers import (
@@ -40,6 +41,7 @@ __all__ = [
     "SpotterConfig",
     "SpottingError",
     "Stage",
+    "StillnessGate",
     "TrainReport",
     "Trainer",
     "TrainingDataError",

@@ -29,11 +29,13 @@ from spotting.blas_threads import blas_threads
 from spotting.spot_arrays import (
     NONE,
     REJECT_FILTER,
+    REJECT_MOTION,
     REJECT_NET1,
     REJECT_NET2,
     REJECT_OK,
     SpotArrays,
 )
+from spotting.stillness import still_mask
 
 if TYPE_CHECKING:
     from spotting.mlp import MLP
@@ -162,6 +164,13 @@ def _run_batch(
     y1_all = np.zeros((n, k1)) if outputs else None
     y2_all = np.full((n, k2), np.nan) if outputs and net2 is not None else None
     net2_used = np.zeros(n, dtype=bool)
+    cfg = spotter.config
+    # the stillness gate of push, for the whole stream from a reset (identical decisions)
+    still = (
+        still_mask(t, angles, cfg.stillness_window, cfg.stillness_deg_s)
+        if cfg.stillness_window
+        else None
+    )
 
     for lo in range(n_lag, n, CHUNK):
         hi = min(n, lo + CHUNK)
@@ -185,6 +194,11 @@ def _run_batch(
         cand = np.where(ok, best, NONE)
         dec = cand.copy()
         st = np.where(ok, REJECT_OK, REJECT_NET1).astype(np.int8)
+        if still is not None:  # accepted while the hand moves: nothing, and net 2 is not asked
+            moving = ok & ~still[lo:hi]
+            dec[moving] = NONE
+            st[moving] = REJECT_MOTION
+            ok = ok & still[lo:hi]
         if net2 is not None and half2 is not None:
             acc_rows = np.flatnonzero(ok)
             if acc_rows.size:

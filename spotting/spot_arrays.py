@@ -20,10 +20,11 @@ from spotting.spot import Spot, Stage
 NONE = -1
 """The class index of "nothing" in :attr:`SpotArrays.gesture` and :attr:`SpotArrays.candidate`."""
 
-REJECT_OK, REJECT_NET1, REJECT_NET2, REJECT_FILTER = 0, 1, 2, 3
-"""Codes of :attr:`SpotArrays.rejected`: not held back, then :class:`Stage` NET1, NET2, FILTER."""
+REJECT_OK, REJECT_NET1, REJECT_NET2, REJECT_FILTER, REJECT_MOTION = 0, 1, 2, 3, 4
+"""Codes of :attr:`SpotArrays.rejected`: not held back, then :class:`Stage` NET1, NET2, FILTER,
+MOTION (the stillness gate)."""
 
-STAGES: tuple[Stage | None, ...] = (None, Stage.NET1, Stage.NET2, Stage.FILTER)
+STAGES: tuple[Stage | None, ...] = (None, Stage.NET1, Stage.NET2, Stage.FILTER, Stage.MOTION)
 """Code → :class:`Stage` (``None`` for :data:`REJECT_OK`)."""
 
 
@@ -37,7 +38,7 @@ class SpotArrays:
             :data:`NONE`.
         fresh: (N,) the first sample of a newly reported gesture (where a command is issued).
         candidate: (N,) net 1's accepted class index, or :data:`NONE`.
-        rejected: (N,) which stage held the sample back (:data:`REJECT_OK` … :data:`REJECT_FILTER`).
+        rejected: (N,) which stage held the sample back (:data:`REJECT_OK` … :data:`REJECT_MOTION`).
         net2_used: (N,) whether net 2 was consulted (net 1 accepted the pattern).
         net1: (N, K1) net 1 outputs (zeros while the feature window fills), or ``None`` when the run
             kept no outputs.

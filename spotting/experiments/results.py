@@ -23,6 +23,7 @@ class ConfigResult:
         training_time_s: mean simulated demonstration time of the training data per user [s]
             (Table II).
         computational_time_s: mean measured training time per user's spotter [s] (Table II).
+        computational_cpu_s: the same as CPU time of the training process [s].
         spotting_us_per_sample: measured decision time per glove sample [µs].
         traces: user id → that user's scored test stream, sample by sample (only when
             :func:`~spotting.experiments.runner.run_experiments` ran with ``traces=True``).
@@ -36,6 +37,7 @@ class ConfigResult:
     computational_time_s: float
     spotting_us_per_sample: float
     traces: dict[int, StreamTrace] = field(default_factory=dict)
+    computational_cpu_s: float = float("nan")
 
     def to_dict(self) -> dict[str, Any]:
         """This configuration's entry of the ``reproduce --json`` document."""
@@ -47,11 +49,13 @@ class ConfigResult:
             "insertions": m.n_insertions,
             "deletions": m.deletions,
             "computational_time_s": self.computational_time_s,
+            "computational_cpu_s": self.computational_cpu_s,
             "training_time_s": self.training_time_s,
             "occurrences": m.occurrences,
             "mean_trial_rr": m.mean_trial_rr_pct,
             "per_gesture_trial_rr": {g: s.trial_rr_pct for g, s in m.per_gesture.items()},
             "insertions_per_1000": m.insertions_per_1000,
+            "false_commands_per_hour": m.false_commands_per_hour,
             "spurious_switches": m.spurious_switches,
             "latency_ms": m.latency_summary_ms(),
             "spotting_us_per_sample": self.spotting_us_per_sample,

@@ -43,6 +43,7 @@ from spotting.experiments.paper_tests import (
     TESTS,
     TestSpec,
     gestures_of,
+    run_name,
     spotter_config,
 )
 from spotting.experiments.results import ConfigResult, TestResult
@@ -76,6 +77,7 @@ class UserOutcome:
     spotter_config: SpotterConfig
     training_time_s: float
     computational_time_s: float
+    computational_cpu_s: float
     spotting_s: float
     n_samples: int
     trace: StreamTrace | None = None
@@ -101,7 +103,9 @@ def run_user(
         spec, name, seed=derive_seed(seed, spec.number, user_index, 3), overrides=overrides
     )
     recordings = training_recordings(ud, cfg)
+    cpu0 = time.process_time()  # the job's own CPU: wall time says little on a loaded machine
     spotter, summary = train_spotter(recordings, cfg, gestures=gestures)
+    cpu_s = time.process_time() - cpu0
     t0 = time.perf_counter()
     spots = spotter.run(ud.test, outputs=trace)  # net outputs only when they are recorded
     spot_s = time.perf_counter() - t0
@@ -125,6 +129,7 @@ def run_user(
         spotter_config=cfg,
         training_time_s=sum(demonstration_time_s(r) for r in recordings),
         computational_time_s=float(summary.seconds),
+        computational_cpu_s=cpu_s,
         spotting_s=spot_s,
         n_samples=len(ud.test),
     )
@@ -192,6 +197,7 @@ def _collect(name: str, outs: list[UserOutcome]) -> ConfigResult:
         traces={o.user_id: o.trace for o in outs if o.trace is not None},
         training_time_s=float(np.mean([o.training_time_s for o in outs])),
         computational_time_s=float(np.mean([o.computational_time_s for o in outs])),
+        computational_cpu_s=float(np.mean([o.computational_cpu_s for o in outs])),
         spotting_us_per_sample=1e6
         * sum(o.spotting_s for o in outs)
         / max(1, sum(o.n_samples for o in outs)),
@@ -234,11 +240,12 @@ def run_experiments(
     if settings.sim is None:
         settings = dataclasses.replace(settings, sim=calibrated_sim())
     numbers = sorted(dict.fromkeys(tests))
-    work = [
-        (n, c, u) for n in numbers for c in dict.fromkeys(configs) for u in range(settings.users)
-    ]
-    # Longest first: the 30-gesture test, then the paper's 10 000-iteration backprop.
-    work.sort(key=lambda w: (TESTS[w[0]].gesture_set != "test4", w[1] != "paper", w[0], w[2]))
+    # ``paper`` is one of the readings: asked for together, that reading is trained once.
+    trained = list(dict.fromkeys(run_name(c) for c in configs))
+    work = [(n, c, u) for n in numbers for c in trained for u in range(settings.users)]
+    # Longest first: the 30-gesture test, then the paper's online, then its batch backprop.
+    cost = {"paper_online": 0, "paper_batch": 1}
+    work.sort(key=lambda w: (TESTS[w[0]].gesture_set != "test4", cost.get(w[1], 2), w[0], w[2]))
     outcomes: list[UserOutcome] = []
 
     def note(o: UserOutcome) -> None:
@@ -284,6 +291,7 @@ def run_experiments(
         spec = TESTS[n]
         res = TestResult(spec=spec, gestures=gestures_of(spec.gesture_set))
         for c in dict.fromkeys(configs):
-            res.results[c] = _collect(c, [o for o in outcomes if o.test == n and o.config == c])
+            mine = [o for o in outcomes if o.test == n and o.config == run_name(c)]
+            res.results[c] = _collect(c, mine)
         out[n] = res
     return out

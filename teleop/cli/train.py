@@ -14,7 +14,8 @@ DESCRIPTION = (
     "a class are positives of net 1; transitions and rests are its all-zero negatives; net 2 is "
     "trained on non-gestures (manual picks, mined false accepts, random hand shapes, or classes "
     "named in a recording's meta['nongesture_classes']). --preset paper is the paper's spotter "
-    "(backprop alpha=beta=0.1, 10 000 epochs, no filter, no net 2); --preset ours adds iRprop+, "
+    "(per-pattern backprop alpha=beta=0.1, 10 000 epochs, no filter, no net 2; paper_batch: one "
+    "mean-gradient update per epoch); --preset ours adds iRprop+, "
     "mined+random non-gestures and the minimum-active filter. Options given explicitly override "
     "the preset."
 )
@@ -69,6 +70,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--seed", type=int, metavar="N", help="seed of every random choice (default: the preset's)"
     )
+    parser.add_argument(
+        "--stillness",
+        type=int,
+        metavar="W",
+        help="stillness gate: accept no gesture while the hand speed over the last W samples is "
+        "above 1.5 x the 95th percentile of the training holds' (0 = off; default: the preset's)",
+    )
     add_common(parser, json_out=True, quiet=True)
 
 
@@ -98,10 +106,17 @@ def run(args: argparse.Namespace) -> int:
             ("min_active_k", args.min_active),
             ("release_m", args.release),
             ("seed", args.seed),
+            ("stillness_window", args.stillness),
         )
         if v is not None
     }
-    base = SpotterConfig.paper() if args.preset == "paper" else SpotterConfig.ours()
+    from spotting.experiments import PAPER_MODES, run_name
+
+    preset = run_name(args.preset)
+    if preset in PAPER_MODES:
+        base = SpotterConfig.paper(backprop_mode=PAPER_MODES[preset])
+    else:
+        base = SpotterConfig.ours()
     if (
         "trainer" in overrides
         and "epochs" not in overrides

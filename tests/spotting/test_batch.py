@@ -22,7 +22,17 @@ def _recording(angles: np.ndarray) -> Recording:
     return Recording(t=np.arange(n) * 0.015, angles=angles, button=np.zeros(n, bool), source="test")
 
 
-def _spotter(seed: int, k1: int, k2: int, n_lag: int, acc: float, rej: float, k: int, m: int):
+def _spotter(
+    seed: int,
+    k1: int,
+    k2: int,
+    n_lag: int,
+    acc: float,
+    rej: float,
+    k: int,
+    m: int,
+    still: tuple[int, float] = (0, 0.0),
+):
     rng = np.random.default_rng(seed)
     net1 = MLP(k1, rng, n_hidden=int(rng.integers(2, 12)))
     # outputs that depend on the input and spread over both sides of the thresholds
@@ -44,6 +54,8 @@ def _spotter(seed: int, k1: int, k2: int, n_lag: int, acc: float, rej: float, k:
         reject_threshold=rej,
         min_active_k=k,
         release_m=m,
+        stillness_window=still[0],
+        stillness_deg_s=still[1],
     )
     scaler = Scaler(offset=rng.normal(0, 10, 44), gain=rng.uniform(0.01, 0.2, 44))
     return Spotter(net1, [f"G{i}" for i in range(k1)], scaler, cfg, net2, names2)
@@ -81,13 +93,15 @@ def _assert_same_as_push(sp: Spotter, rec: Recording) -> SpotArrays:
     k=st.integers(1, 12),
     m=st.integers(1, 12),
     levels=st.integers(1, 6),
+    still=st.sampled_from([(0, 0.0), (1, 200.0), (3, 50.0), (3, 2000.0), (6, 400.0)]),
 )
-def test_batch_run_decides_exactly_as_push(seed, n, k1, k2, n_lag, acc, rej, k, m, levels):
+def test_batch_run_decides_exactly_as_push(seed, n, k1, k2, n_lag, acc, rej, k, m, levels, still):
     rng = np.random.default_rng(seed)
     # few distinct angle levels held for random stretches: runs of equal decisions, like holds
     held = rng.integers(0, levels, max(1, n // 7 + 1)).repeat(7)[:n]
     angles = rng.normal(0, 40, (levels, 22))[held] + rng.normal(0, 2, (n, 22)) * (seed % 3 == 0)
-    _assert_same_as_push(_spotter(seed, k1, k2, n_lag, acc, rej, k, m), _recording(angles))
+    sp = _spotter(seed, k1, k2, n_lag, acc, rej, k, m, still)  # still: the stillness gate
+    _assert_same_as_push(sp, _recording(angles))
 
 
 def test_batch_run_crosses_chunks_and_reports_progress_to_the_end():
