@@ -7,7 +7,7 @@ import sys
 import time
 from pathlib import Path
 
-from teleop.cli import common
+from teleop.cli import common, live
 from teleop.cli.common import TaskFailed, UsageError
 
 HELP = "the embedded demo: a simulated operator picks and places a box by gestures"
@@ -59,6 +59,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="with --enroll: the population model (built and written here when missing; "
         "default DIR/population.npz)",
     )
+    live.add_live_arguments(parser)
     common.add_common(parser, json_out=True)
 
 
@@ -68,6 +69,8 @@ def _say(args: argparse.Namespace, text: str) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    live.prepare_offscreen(args)  # before mujoco is imported
+    viewer = live.viewer_target(args)  # a window without a display fails before any work
     out: Path = args.out
     if out.exists() and not out.is_dir():
         raise UsageError(f"--out {out}: exists and is not a folder")
@@ -104,7 +107,17 @@ def run(args: argparse.Namespace) -> int:
         progress.update(1, f"{sim_s:.0f} s simulated")
 
     rrd = out / "demo.rrd"
-    result = run_demo(task, user, spotter, seed=args.seed, mode=args.mode, rrd=rrd, progress=tick)
+    result = run_demo(
+        task,
+        user,
+        spotter,
+        seed=args.seed,
+        mode=args.mode,
+        rrd=rrd,
+        progress=tick,
+        viewer=viewer,
+        extras_for=lambda cell: live.Extras(args, cell),
+    )
     progress.done()
     wall = time.perf_counter() - wall0
     doc = result.to_dict()

@@ -10,6 +10,7 @@ population spotter (:mod:`spotting.training.population`) enrolled from ``k`` dem
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import logging
@@ -17,6 +18,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -33,6 +35,10 @@ from teleop.commands import CommandMap
 from teleop.operator.operator import OperatorConfig, SimulatedOperator
 from teleop.operator.tasks import Task
 from teleop.operator.truth import SpottingScore, score_spotting
+
+if TYPE_CHECKING:  # pragma: no cover
+    from teleop.control.loop import TickState
+    from teleop.recording.sinks import ViewerTarget
 
 __all__ = [
     "JOG_SPEED_MPS",
@@ -206,11 +212,16 @@ def run_demo(
     rrd: Path | None = None,
     operator_config: OperatorConfig | None = None,
     progress: Callable[[float], None] | None = None,
+    viewer: ViewerTarget | None = None,
+    extras_for: Callable[[Any], Any] | None = None,
 ) -> DemoResult:
     """Run the simulated operator through ``task`` on a fresh cell; write ``rrd`` if given.
 
     Args:
         progress: called with the session time [s] every simulated second.
+        viewer: live Rerun viewers to stream to as well (``--spawn``, ``--connect``).
+        extras_for: ``extras_for(cell)`` gives a context manager whose value has ``active`` and
+            ``after_tick()`` (the CLI's video writer and MuJoCo window: ``teleop.cli.live.Extras``).
     """
     from teleop.control import JogConfig, JogController, JogMode
     from teleop.recording.recorder import Recorder
@@ -233,15 +244,19 @@ def run_demo(
         if progress is not None and n % round(1.0 / period) == 0:
             progress(n * period)
 
-    with Recorder(rrd) as rec:
+    extras_cm = extras_for(cell) if extras_for is not None else contextlib.nullcontext()
+    with Recorder(rrd, viewer=viewer) as rec, extras_cm as extras:
+        listeners: list[Callable[[TickState], None]] = [operator.listen]
+        if extras is not None and extras.active:
+            listeners.append(lambda state: extras.after_tick())
         session = Session(
             operator,
             spotter,
             cmap,
             controller,
             cell,
-            recorder=rec if rrd is not None else None,
-            listeners=[operator.listen],
+            recorder=rec if rec.enabled else None,
+            listeners=listeners,
         )
         result = session.run(progress=tick)
     truth = operator.truth()

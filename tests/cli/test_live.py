@@ -38,13 +38,15 @@ def test_connect_addresses():
             connect_url(bad)
 
 
-@pytest.mark.parametrize("sub", ["jog", "run"])
+@pytest.mark.parametrize("sub", ["jog", "run", "demo"])
 @pytest.mark.parametrize("flag", [["--spawn"], ["--viewer", "mujoco"]])
 def test_windows_without_a_display_fail_with_one_line(sub, flag, tmp_path, capsys, monkeypatch):
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     if sub == "jog":
         argv = ["jog", "--commands", "X+ 0.2", *flag, "--rrd", str(tmp_path / "x.rrd")]
+    elif sub == "demo":  # before any training or output folder
+        argv = ["demo", "--out", str(tmp_path / "out"), *flag]
     else:
         model = tmp_path / "m.npz"
         model.write_bytes(b"")  # never read: the display is checked first
@@ -133,3 +135,39 @@ def test_video_without_its_extra_names_the_extra(tmp_path, capsys, monkeypatch):
     assert rc == 2 and err.count("\n") == 1
     assert "needs the optional extra 'video'" in err and "glove-teleop[video]" in err
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.slow
+def test_demo_connect_streams_the_whole_task_to_a_rerun_server(tmp_path):
+    """The demo through --connect: the server receives what demo.rrd holds, with its blueprint."""
+    port = _free_port()
+    saved = tmp_path / "received.rrd"
+    env = dict(os.environ, RERUN_ANALYTICS="false")
+    server = subprocess.Popen(
+        [str(RERUN), "--bind", "127.0.0.1", "--port", str(port), "--save", str(saved)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        env=env,
+    )
+    try:
+        deadline = time.monotonic() + 30
+        while True:
+            with socket.socket() as s:
+                if s.connect_ex(("127.0.0.1", port)) == 0:
+                    break
+            assert time.monotonic() < deadline, "the rerun server never listened"
+            time.sleep(0.2)
+        out = tmp_path / "demo"
+        argv = ["demo", "--out", str(out), "--task", "poses", "--connect", str(port), "--quiet"]
+        assert main(argv) == 0
+        time.sleep(1.0)
+    finally:
+        server.terminate()
+        server.wait(timeout=20)
+    streamed, written = read_rrd(saved), read_rrd(out / "demo.rrd")
+    n = written["world/tcp"]["Transform3D:translation"].shape[0]
+    assert n > 1000 and streamed["world/tcp"]["Transform3D:translation"].shape[0] == n
+    printed = subprocess.run(
+        [str(RERUN), "rrd", "print", str(saved)], capture_output=True, text=True, env=env
+    )
+    assert "Blueprint" in printed.stdout + printed.stderr
