@@ -548,7 +548,13 @@ class SimulatedOperator(GloveSource):
         for _ in range(cfg.max_tries):
             tick = self._seen()
             attached = None if tick is None else tick.attached
-            if i in self._done_goals or (cmd is Command.VACUUM_ON and attached is not None):
+            if cmd is Command.VACUUM_ON and attached is not None and tick is not None:
+                # gripped already (a correction interrupted the goal after the grip): where the box
+                # sits on the cup must still be known for the goals that move the box
+                if self.grip_offset_m is None:
+                    self.grip_offset_m = self.scene.boxes[attached] - tick.tcp_pos_m
+                break
+            if i in self._done_goals:
                 break
             if cmd is Command.VACUUM_OFF and attached is None:
                 break

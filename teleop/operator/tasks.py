@@ -186,8 +186,9 @@ PICK_PLACE = Task(
         Goal("lift", _MOVE, "here", (0.0, 0.0, 0.13), "z", 0.02),
         # per axis 8 mm: at most 11 mm off the tray centre, well inside the 2 cm of success
         Goal("carry", _MOVE, "tray", (0.0, 0.0, _BOX_HALF_H + _CARRY_Z), "yx", 0.008, "box"),
-        # release the box 1-17 mm above the tray floor
-        Goal("lower", _MOVE, "tray", (0.0, 0.0, _BOX_HALF_H + 0.009), "xyz", 0.008, "box"),
+        # release the box at most 12 mm above the tray floor; the controller stops a held box
+        # 0.5 mm above the floor (it is an obstacle), which is within reach of this goal
+        Goal("lower", _MOVE, "tray", (0.0, 0.0, _BOX_HALF_H + 0.004), "xyz", 0.008, "box"),
         Goal("release", _CMD, command=Command.VACUUM_OFF),
         Goal("retreat", _MOVE, "here", (0.0, 0.0, 0.06), "z", 0.02),
     ),

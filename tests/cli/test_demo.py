@@ -108,3 +108,15 @@ def test_demo_enroll_1_does_the_pick_place_task(tmp_path):
     assert main([*argv, "--quiet"]) == 0
     doc = json.loads((out / "summary.json").read_text())
     assert doc["task_success"] and (out / "population.npz").is_file()
+
+
+@pytest.mark.slow
+def test_a_grip_interrupted_by_a_correction_still_carries_the_box_to_the_tray(tmp_path, capsys):
+    # user 2, seed 10: an insertion (SAVE_POSE) right after the grip made the operator retry the
+    # grip goal, which found the box attached and skipped recording where it sat on the cup; the
+    # lowering then aimed the cup, not the box, at the tray and gave up (found by the 10 x 3 run)
+    argv = ["demo", "--task", "pick-place", "--user", "2", "--seed", "10"]
+    assert main([*argv, "--out", str(tmp_path / "d"), "--quiet"]) == 0
+    summary = json.loads((tmp_path / "d" / "summary.json").read_text())
+    assert summary["task_success"] and summary["placement_error_m"] < 0.02
+    assert any(e["text"] == "grip: SAVE_POSE was not asked for" for e in summary["events"])
