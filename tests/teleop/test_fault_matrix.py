@@ -1,0 +1,38 @@
+"""The serial-fault matrix: every emulator fault during a held Y+ jog at 0.10 m/s, on the pty
+emulator through a real wall-clock Session (:mod:`teleop.faults`, also ``python -m teleop.faults``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from teleop.faults import FAULTS, FaultCase, format_table, run_fault
+
+NO_MOTION_AFTER_S = 0.030
+STILL_WITHIN_S = 0.100
+MAX_TRAVEL_M = 0.005
+SETTLED_WITHIN_S = 0.150  # within 0.2 mm of rest, as the watchdog tests define it (servo rebound)
+
+
+@pytest.mark.parametrize("case", FAULTS, ids=[c.name for c in FAULTS])
+def test_a_serial_fault_during_a_held_jog_halts_within_the_targets(case: FaultCase):
+    out = run_fault(case)
+    r = out.result
+    assert r.ended_by == {"GLOVE_TIMEOUT": "glove_timeout", "GLOVE_LOST": "glove_lost"}[case.status]
+    assert r.error, "the result names the fault"
+    assert case.status in r.statuses_seen and r.status_ticks[case.status] >= 1
+    assert r.statuses_seen[-1] == case.status  # latched to the end
+    assert r.command_samples == {"Y+": 60}, "the jog was held up to the fault"
+    h = out.halt
+    assert set(h) >= {"last_sample_s", "fault_s", "stop_s", "settle_s", "travel_m"}
+    # the jog was at speed when the fault came: the last 0.1 s before it moved ~10 mm
+    k = int(np.searchsorted(r.tick_t_s, h["last_sample_s"]))
+    assert np.linalg.norm(r.tcp_pos_m[k] - r.tcp_pos_m[k - 10]) > 0.009
+    assert out.after_last("fault_s") <= NO_MOTION_AFTER_S + 1e-9
+    assert out.last_target_change_s <= NO_MOTION_AFTER_S + 1e-9  # no new motion commanded
+    assert out.after_last("stop_s") <= STILL_WITHIN_S + 1e-9  # the TCP goes no further
+    assert out.after_last("settle_s") <= SETTLED_WITHIN_S + 1e-9
+    assert h["travel_m"] <= MAX_TRAVEL_M
+    assert h["wall_latency_s"] is not None and h["wall_latency_s"] < 0.1
+    assert case.name in format_table([out])
