@@ -1,0 +1,158 @@
+"""SIGINT, SIGTERM and SIGKILL during ``glove-teleop run --rrd --json`` and ``record``, as real
+subprocesses against the realtime pty emulator: what each ending keeps."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from glove.cyberglove.emulator import CyberGloveEmulator, default_raw
+from glove.io.recording import Recording
+from glove.sim.scripts import training_demonstrations
+from glove.sim.simulated import population, simulate_session
+from spotting.config import SpotterConfig
+from spotting.training.pipeline import train_spotter
+from teleop.recording import read_rrd
+
+ROOT = Path(__file__).resolve().parents[2]
+KILL_AT_RECORDS = 150  # 2.25 s of glove time: past two 1 s flushes of the .rrd
+PERIOD_S = 0.015
+
+
+@pytest.fixture(scope="module")
+def model(tmp_path_factory):
+    user = population([1], seed=0)[0]
+    demos = simulate_session(
+        training_demonstrations(("G1", "G2"), reps=6, rng=np.random.default_rng(1)), user, seed=1
+    )
+    spotter, _ = train_spotter([demos], SpotterConfig.ours(epochs=100))
+    return spotter.save(tmp_path_factory.mktemp("sig") / "model.npz")
+
+
+def _cli(*args: str) -> subprocess.Popen:
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    return subprocess.Popen(
+        [sys.executable, "-m", "teleop.cli.main", *args],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        # a job started in the background ignores SIGINT; the CLI must see it as Ctrl-C does
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
+
+
+def _signal_after(emu: CyberGloveEmulator, proc: subprocess.Popen, sig: int) -> int:
+    """Send ``sig`` once the emulator has streamed KILL_AT_RECORDS; the records streamed then."""
+    deadline = time.monotonic() + 30
+    while emu.records_sent < KILL_AT_RECORDS:
+        assert proc.poll() is None, proc.communicate()[1].decode()
+        assert time.monotonic() < deadline, "the CLI never read the glove"
+        time.sleep(0.005)
+    k = emu.records_sent
+    proc.send_signal(sig)
+    proc.wait(timeout=20)
+    return k
+
+
+SIGS = [("SIGINT", "interrupted"), ("SIGTERM", "sigterm")]
+
+
+@pytest.mark.parametrize("name,ended_by", SIGS, ids=[s for s, _ in SIGS])
+def test_run_stopped_by_a_signal_writes_the_json_and_the_final_rrd(model, tmp_path, name, ended_by):
+    j, r = tmp_path / "r.json", tmp_path / "r.rrd"
+    with CyberGloveEmulator(default_raw(), realtime=True, loop=True) as emu:
+        proc = _cli(
+            "run",
+            "--glove",
+            f"serial:{emu.port}",
+            "--model",
+            str(model),
+            "--rrd",
+            str(r),
+            "--json",
+            str(j),
+            "--quiet",
+        )
+        k = _signal_after(emu, proc, getattr(signal, name))
+    err = proc.stderr.read().decode()
+    assert proc.returncode == 0, err
+    assert "Traceback" not in err
+    doc = json.loads(j.read_text())
+    assert doc["ended_by"] == ended_by and doc["halt"]["travel_m"] <= 0.005
+    assert k - 5 <= doc["samples"] <= k + 5
+    assert r.is_file() and not Path(f"{r}.partial").exists()
+    glove = read_rrd(r)["glove/angles_deg"]
+    assert len(glove["sample"]) == doc["samples"]  # every sample read is in the final .rrd
+    print(f"{name} after {k} records: {doc['samples']} samples in the json and the .rrd")
+
+
+def test_run_killed_keeps_the_rrd_partial_readable_up_to_its_last_second(model, tmp_path):
+    j, r = tmp_path / "r.json", tmp_path / "r.rrd"
+    with CyberGloveEmulator(default_raw(), realtime=True, loop=True) as emu:
+        proc = _cli(
+            "run",
+            "--glove",
+            f"serial:{emu.port}",
+            "--model",
+            str(model),
+            "--rrd",
+            str(r),
+            "--json",
+            str(j),
+            "--quiet",
+        )
+        k = _signal_after(emu, proc, signal.SIGKILL)
+    assert proc.returncode == -signal.SIGKILL
+    assert not j.exists() and not r.exists()  # nothing runs after SIGKILL
+    kept = read_rrd(Path(f"{r}.partial"))
+    samples = kept["glove/angles_deg"]["sample"]
+    np.testing.assert_array_equal(samples, np.arange(len(samples)))  # a prefix, none missing
+    t_kept = float(kept["glove/angles_deg"]["sim_time"][-1])
+    t_kill = (k - 1) * PERIOD_S  # the last sample the glove had sent
+    print(f"SIGKILL at {t_kill:.3f} s of glove time: the .rrd.partial holds up to {t_kept:.3f} s")
+    assert t_kill - t_kept <= 1.0 + 0.1, (t_kill, t_kept)  # at most the last second (+ backlog)
+    assert float(kept["plots/tcp_pos_m"]["sim_time"][-1]) >= t_kept - 1.0
+
+
+@pytest.mark.parametrize("name,stopped_by", [("SIGINT", "interrupt"), ("SIGTERM", "sigterm")])
+def test_record_stopped_by_a_signal_keeps_every_sample(tmp_path, name, stopped_by):
+    out, j = tmp_path / "rec.npz", tmp_path / "rec.json"
+    with CyberGloveEmulator(default_raw(), realtime=True, loop=True) as emu:
+        proc = _cli("record", "--port", emu.port, "--out", str(out), "--json", str(j))
+        k = _signal_after(emu, proc, getattr(signal, name))
+    err = proc.stderr.read().decode()
+    assert proc.returncode == 0, err
+    doc = json.loads(j.read_text())
+    assert doc["stopped_by"] == stopped_by
+    rec = Recording.load(out)
+    assert len(rec) == doc["samples"] and k - 5 <= len(rec) <= k + 5
+    assert not Path(f"{out}.partial").exists()
+
+
+def test_record_killed_leaves_a_partial_folder_that_info_recovers(tmp_path):
+    out, fixed = tmp_path / "rec.npz", tmp_path / "fixed.npz"
+    chunk = 66  # about 1 s of samples (the default is 1000: 15 s)
+    with CyberGloveEmulator(default_raw(), realtime=True, loop=True) as emu:
+        proc = _cli("record", "--port", emu.port, "--out", str(out), "--chunk", str(chunk))
+        k = _signal_after(emu, proc, signal.SIGKILL)
+    assert proc.returncode == -signal.SIGKILL and not out.exists()
+    partial = Path(f"{out}.partial")
+    info = subprocess.run(
+        [sys.executable, "-m", "teleop.cli.main", "info", str(partial), "--recover", str(fixed)],
+        env={**os.environ, "PYTHONPATH": str(ROOT)},
+        capture_output=True,
+        timeout=60,
+    )
+    assert info.returncode == 0, info.stderr.decode()
+    rec = Recording.load(fixed)
+    print(f"SIGKILL after {k} records: {len(rec)} recovered")
+    assert k - chunk - 5 <= len(rec) <= k  # at most one chunk lost
+    np.testing.assert_allclose(np.diff(rec.t), PERIOD_S, atol=1e-9)
