@@ -16,6 +16,7 @@ import base64
 import json
 import os
 import shutil
+import signal
 import socket
 import struct
 import subprocess
@@ -45,6 +46,23 @@ CHROMIUM_FLAGS = (
 )
 ARM_RGB = np.array([230, 110, 30])
 """The arm's colour in ``models/irb140.xml`` as the viewer shades it, roughly (orange)."""
+
+
+def stop_group(proc: subprocess.Popen) -> None:
+    """Stop a process started with ``start_new_session=True`` and everything it started."""
+    for sig, wait_s in ((signal.SIGTERM, 10.0), (signal.SIGKILL, 5.0)):
+        try:
+            os.killpg(proc.pid, sig)
+        except ProcessLookupError:
+            return
+        try:
+            proc.wait(timeout=wait_s)
+            os.killpg(proc.pid, signal.SIGKILL)  # what it left behind in its group
+        except subprocess.TimeoutExpired:
+            continue
+        except ProcessLookupError:
+            pass
+        return
 
 
 def free_port() -> int:
@@ -232,6 +250,7 @@ def main(argv: list[str] | None = None) -> int:
                     [str(rerun), "--web-viewer", "--bind", HOST, "--web-viewer-port", str(web),
                      "--port", str(grpc), str(args.rrd)],
                     stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env,
+                    start_new_session=True,  # `rerun` is a wrapper: stop its binary with it
                 )
             )  # fmt: skip
             procs.append(
@@ -241,17 +260,13 @@ def main(argv: list[str] | None = None) -> int:
                      f"--remote-debugging-address={HOST}", f"--remote-debugging-port={cdp}",
                      "about:blank"],
                     stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                    start_new_session=True,  # Chromium's helper processes go with it
                 )
             )  # fmt: skip
             return _check(args, web, grpc, cdp)
         finally:
             for proc in procs:
-                proc.terminate()
-            for proc in procs:
-                try:
-                    proc.wait(timeout=10)
-                except subprocess.TimeoutExpired:
-                    proc.kill()
+                stop_group(proc)
 
 
 def _check(args: argparse.Namespace, web: int, grpc: int, cdp: int) -> int:

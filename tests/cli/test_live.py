@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import signal
 import socket
 import subprocess
 import sys
@@ -26,6 +27,19 @@ def _free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return int(s.getsockname()[1])
+
+
+def _stop_group(proc: subprocess.Popen) -> None:
+    """SIGTERM the session of ``proc`` (the rerun wrapper and its binary), SIGKILL what stays."""
+    try:
+        os.killpg(proc.pid, signal.SIGTERM)
+        proc.wait(timeout=20)
+        os.killpg(proc.pid, signal.SIGKILL)
+    except ProcessLookupError:
+        pass
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=5)
 
 
 def test_connect_addresses():
@@ -67,6 +81,7 @@ def test_jog_connect_streams_the_session_and_its_blueprint_to_a_rerun_server(tmp
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
         env=env,
+        start_new_session=True,  # `rerun` is a wrapper: its binary must stop with it
     )
     try:
         deadline = time.monotonic() + 30
@@ -91,8 +106,7 @@ def test_jog_connect_streams_the_session_and_its_blueprint_to_a_rerun_server(tmp
         assert rc == 0
         time.sleep(1.0)
     finally:
-        server.terminate()
-        server.wait(timeout=20)
+        _stop_group(server)
     data = read_rrd(saved)
     ticks = len(json.loads(out.read_text())["samples"])
     assert data["world/tcp"]["Transform3D:translation"].shape[0] == ticks
@@ -148,6 +162,7 @@ def test_demo_connect_streams_the_whole_task_to_a_rerun_server(tmp_path):
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
         env=env,
+        start_new_session=True,  # `rerun` is a wrapper: its binary must stop with it
     )
     try:
         deadline = time.monotonic() + 30
@@ -162,8 +177,7 @@ def test_demo_connect_streams_the_whole_task_to_a_rerun_server(tmp_path):
         assert main(argv) == 0
         time.sleep(1.0)
     finally:
-        server.terminate()
-        server.wait(timeout=20)
+        _stop_group(server)
     streamed, written = read_rrd(saved), read_rrd(out / "demo.rrd")
     n = written["world/tcp"]["Transform3D:translation"].shape[0]
     assert n > 1000 and streamed["world/tcp"]["Transform3D:translation"].shape[0] == n
