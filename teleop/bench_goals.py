@@ -214,13 +214,14 @@ def demo_run(quick: bool) -> dict[str, Goal]:
             "wall_s": goal(None, 60.0, Better.LOWER, "not run with --quick"),
             "peak_rss_mb": goal(None, 600.0, Better.LOWER, "not run with --quick"),
         }
+    # VmHWM, not getrusage's ru_maxrss: Linux carries ru_maxrss across fork + exec, so a child of
+    # a bench that has grown to ~750 MB (reproduce, training) would report the bench's own peak
     child = (
-        "import resource, sys\n"
+        "import sys\n"
         "from teleop.cli.main import main\n"
         "rc = main(['demo', '--quiet'])\n"
-        "r = resource.getrusage\n"
-        "print('PEAK_RSS_KB', max(r(resource.RUSAGE_SELF).ru_maxrss,"
-        " r(resource.RUSAGE_CHILDREN).ru_maxrss))\n"
+        "hwm = [l for l in open('/proc/self/status') if l.startswith('VmHWM:')][0]\n"
+        "print('PEAK_RSS_KB', hwm.split()[1])\n"
         "sys.exit(rc)\n"
     )
     with tempfile.TemporaryDirectory() as d:
@@ -234,7 +235,7 @@ def demo_run(quick: bool) -> dict[str, Goal]:
     note = f"`glove-teleop demo --quiet` in a fresh temp dir; load {_load():.2f}"
     return {
         "wall_s": goal(wall, 60.0, Better.LOWER, note),
-        "peak_rss_mb": goal(rss_mb, 600.0, Better.LOWER, note + "; peak RSS of the child"),
+        "peak_rss_mb": goal(rss_mb, 600.0, Better.LOWER, note + "; the child's VmHWM"),
     }
 
 
