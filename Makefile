@@ -45,7 +45,9 @@ system-deps:
 test: system-deps $(STAMP)
 	$(PY) -m pytest -q
 
+# The slow checks also run the optional backends: Ray (extra [cluster]) and MP4 video ([video]).
 test-slow: system-deps viewer-deps $(STAMP)
+	$(PY) -m pip install --quiet -e '.[test,lint,cluster,video]'
 	$(PY) -m pytest -q -m slow
 
 # Static checks: lint, formatting and types (all three clean is part of CI).
