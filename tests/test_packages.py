@@ -118,3 +118,18 @@ def test_nothing_reads_the_folder_beside_the_repository():
         if any(n in p.read_text(encoding="utf-8") for n in needles)
     ]
     assert offenders == []
+
+
+def test_every_package_folder_is_listed_for_the_wheel():
+    """pyproject lists its packages (teleop.models is mapped from models/), so a new subpackage
+    must be added there or the installed wheel lacks it."""
+    import tomllib
+
+    cfg = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))
+    listed = set(cfg["tool"]["setuptools"]["packages"])
+    found = {
+        ".".join(p.parent.relative_to(ROOT).parts)
+        for top in PACKAGES
+        for p in (ROOT / top).rglob("__init__.py")
+    }
+    assert sorted(found - listed) == []

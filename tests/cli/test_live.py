@@ -117,6 +117,7 @@ def test_jog_connect_streams_the_session_and_its_blueprint_to_a_rerun_server(tmp
     assert "Blueprint" in printed.stdout + printed.stderr
 
 
+@pytest.mark.slow  # needs the [video] extra, which `make test-slow` installs
 def test_jog_video_writes_an_mp4_at_30_fps(tmp_path):
     pytest.importorskip("imageio_ffmpeg")
     video = tmp_path / "jog.mp4"
