@@ -69,6 +69,7 @@ check-wheel: $(STAMP)
 	$(PYTHON) -m venv build/wheel-check/venv
 	build/wheel-check/venv/bin/pip install --quiet build/wheel-check/*.whl
 	cd build/wheel-check && ./venv/bin/glove-teleop --version
+	cd build/wheel-check && ./venv/bin/glove-teleop demo --help > /dev/null
 	cd build/wheel-check && ./venv/bin/glove-teleop jog --commands "X+ 1; STOP 0.5"
 	cd build/wheel-check && ./venv/bin/glove-teleop simulate --stats > stats.txt && tail -n 1 stats.txt
 
