@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib.util
+import json
 
 import pytest
 
@@ -24,10 +25,16 @@ def test_ray_backend_on_a_local_2_cpu_instance_gives_the_process_pools_tables():
     assert format_table_iii(on_ray) == format_table_iii(pooled)
     for c in ("paper", "ours"):
         a, b = pooled[1].results[c], on_ray[1].results[c]
-        assert a.metrics.to_dict() == b.metrics.to_dict()
-        assert {u: m.to_dict() for u, m in a.per_user.items()} == {
-            u: m.to_dict() for u, m in b.per_user.items()
-        }
+        # compared as JSON text: a deletion's latency is NaN, and NaN != NaN in a dict comparison
+        assert _same(a.metrics.to_dict(), b.metrics.to_dict())
+        assert _same(
+            {u: m.to_dict() for u, m in a.per_user.items()},
+            {u: m.to_dict() for u, m in b.per_user.items()},
+        )
+
+
+def _same(a: object, b: object) -> bool:
+    return json.dumps(a, sort_keys=True, default=str) == json.dumps(b, sort_keys=True, default=str)
 
 
 def test_unknown_backend_is_refused():
