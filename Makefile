@@ -61,17 +61,18 @@ lint: $(STAMP)
 check-viewer: viewer-deps demo
 	$(PY) scripts/check_viewer.py out/demo.rrd --out out/viewer.png
 
-# The installed package stands alone: build a wheel, install it into a fresh venv, and run commands
-# that need the shipped MJCF models and data from a folder that is not the repository.
+# The installed package stands alone: build a wheel, install it into a fresh venv in a temporary
+# folder (never inside the tree), and run commands that need the shipped MJCF models and data there.
 check-wheel: $(STAMP)
-	rm -rf build/wheel-check && mkdir -p build/wheel-check
-	$(PY) -m pip wheel --quiet --no-deps --wheel-dir build/wheel-check .
-	$(PYTHON) -m venv build/wheel-check/venv
-	build/wheel-check/venv/bin/pip install --quiet build/wheel-check/*.whl
-	cd build/wheel-check && ./venv/bin/glove-teleop --version
-	cd build/wheel-check && ./venv/bin/glove-teleop demo --help > /dev/null
-	cd build/wheel-check && ./venv/bin/glove-teleop jog --commands "X+ 1; STOP 0.5"
-	cd build/wheel-check && ./venv/bin/glove-teleop simulate --stats > stats.txt && tail -n 1 stats.txt
+	@set -e; d=$$(mktemp -d); trap 'rm -rf "$$d"' EXIT; \
+	$(PY) -m pip wheel --quiet --no-deps --wheel-dir "$$d" .; \
+	$(PYTHON) -m venv "$$d/venv"; \
+	"$$d/venv/bin/pip" install --quiet "$$d"/*.whl; \
+	cd "$$d"; \
+	./venv/bin/glove-teleop --version; \
+	./venv/bin/glove-teleop demo --help > /dev/null; \
+	./venv/bin/glove-teleop jog --commands "X+ 1; STOP 0.5"; \
+	./venv/bin/glove-teleop simulate --stats > stats.txt; tail -n 1 stats.txt
 
 clean:
 	rm -rf $(VENV) .pytest_cache .hypothesis build

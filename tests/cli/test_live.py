@@ -29,6 +29,27 @@ def _free_port() -> int:
         return int(s.getsockname()[1])
 
 
+def _rerun_server(saved: Path, env: dict[str, str]) -> tuple[int, subprocess.Popen]:
+    """A Rerun gRPC server on loopback that saves what it receives to ``saved``, once listening."""
+    port = _free_port()
+    server = subprocess.Popen(
+        [str(RERUN), "--bind", "127.0.0.1", "--port", str(port), "--save", str(saved)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        env=env,
+        start_new_session=True,  # `rerun` is a wrapper: its binary must stop with it
+    )
+    deadline = time.monotonic() + 30
+    while True:
+        with socket.socket() as s:
+            if s.connect_ex(("127.0.0.1", port)) == 0:
+                return port, server
+        if time.monotonic() > deadline:
+            _stop_group(server)
+            raise AssertionError("the rerun server never listened")
+        time.sleep(0.2)
+
+
 def _stop_group(proc: subprocess.Popen) -> None:
     """SIGTERM the session of ``proc`` (the rerun wrapper and its binary), SIGKILL what stays."""
     try:
@@ -73,24 +94,10 @@ def test_windows_without_a_display_fail_with_one_line(sub, flag, tmp_path, capsy
 
 
 def test_jog_connect_streams_the_session_and_its_blueprint_to_a_rerun_server(tmp_path):
-    port = _free_port()
     saved = tmp_path / "received.rrd"
     env = dict(os.environ, RERUN_ANALYTICS="false")
-    server = subprocess.Popen(
-        [str(RERUN), "--bind", "127.0.0.1", "--port", str(port), "--save", str(saved)],
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-        env=env,
-        start_new_session=True,  # `rerun` is a wrapper: its binary must stop with it
-    )
+    port, server = _rerun_server(saved, env)
     try:
-        deadline = time.monotonic() + 30
-        while True:  # wait for the server to listen
-            with socket.socket() as s:
-                if s.connect_ex(("127.0.0.1", port)) == 0:
-                    break
-            assert time.monotonic() < deadline, "the rerun server never listened"
-            time.sleep(0.2)
         out = tmp_path / "jog.json"
         rc = main(
             [
@@ -155,24 +162,10 @@ def test_video_without_its_extra_names_the_extra(tmp_path, capsys, monkeypatch):
 @pytest.mark.slow
 def test_demo_connect_streams_the_whole_task_to_a_rerun_server(tmp_path):
     """The demo through --connect: the server receives what demo.rrd holds, with its blueprint."""
-    port = _free_port()
     saved = tmp_path / "received.rrd"
     env = dict(os.environ, RERUN_ANALYTICS="false")
-    server = subprocess.Popen(
-        [str(RERUN), "--bind", "127.0.0.1", "--port", str(port), "--save", str(saved)],
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-        env=env,
-        start_new_session=True,  # `rerun` is a wrapper: its binary must stop with it
-    )
+    port, server = _rerun_server(saved, env)
     try:
-        deadline = time.monotonic() + 30
-        while True:
-            with socket.socket() as s:
-                if s.connect_ex(("127.0.0.1", port)) == 0:
-                    break
-            assert time.monotonic() < deadline, "the rerun server never listened"
-            time.sleep(0.2)
         out = tmp_path / "demo"
         argv = ["demo", "--out", str(out), "--task", "poses", "--connect", str(port), "--quiet"]
         assert main(argv) == 0
