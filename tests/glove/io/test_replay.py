@@ -82,11 +82,11 @@ def test_real_time_replay_takes_the_recording_duration():
     assert time.monotonic() - t0 >= 0.19
 
 
-def test_unpaced_replay_is_fast():
-    rec = simple_recording(2000)
-    t0 = time.monotonic()
-    assert len(list(ReplaySource(rec))) == 2000
-    assert time.monotonic() - t0 < 2.0  # 30 s of glove time
+def test_unpaced_replay_never_sleeps():
+    rec = simple_recording(2000)  # 30 s of glove time
+    clock = FakeClock()
+    assert len(list(ReplaySource(rec, clock=clock, sleep=clock.sleep))) == 2000
+    assert clock.sleeps == []
 
 
 @pytest.mark.parametrize("bad", [0, -1.0, float("nan"), float("inf"), "fast"])

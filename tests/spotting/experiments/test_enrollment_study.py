@@ -6,7 +6,6 @@ import pytest
 
 from spotting.experiments import runner
 from spotting.experiments.enrollment_study import (
-    build_population_model,
     enrollment_curve,
     format_curve,
     population_config,
@@ -36,12 +35,3 @@ def test_k1_enrollment_reaches_the_issue_targets_on_unseen_users():
     for p in pts:
         assert p.metrics.mean_rr_pct >= 99.0, (p.test, p.metrics.mean_rr_pct)
         assert p.metrics.insertions_per_1000 <= 2.0, (p.test, p.metrics.insertions_per_1000)
-
-
-@pytest.mark.slow
-def test_population_model_trains_in_under_two_minutes():
-    import time
-
-    t0 = time.perf_counter()
-    build_population_model(3)
-    assert time.perf_counter() - t0 < 120

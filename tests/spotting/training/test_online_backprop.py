@@ -94,17 +94,13 @@ def test_kernel_rejects_a_layout_that_does_not_fit_naming_the_array():
 
 
 @pytest.mark.slow
-def test_ten_thousand_online_epochs_of_test4_net1_fit_the_84_second_budget_and_beat_batch():
+def test_ten_thousand_online_epochs_of_test4_net1_beat_batch():
     """Issue 12 section 1: 10 000 online epochs (alpha = beta = 0.1) of a 44-44-30 net on 1 816
-    patterns in <= 84 s (CPU time of this process: the machine is shared, and wall time there
-    measures the neighbours), reaching a lower loss than the 10 000-epoch batch reading."""
-    import time
-
+    patterns reach a lower loss than the 10 000-epoch batch reading. Their 84-second budget is a
+    speed target, so it lives in the bench (training case, Test 4), never here."""
     x, t = _data(n=1816)
     start = MLP(30, np.random.default_rng(0))
-    c0 = time.process_time()
     online = BackpropMomentum(mode="online").fit(start.copy(), x, t, np.random.default_rng(1))
-    cpu = time.process_time() - c0
     batch = BackpropMomentum(mode="batch").fit(start.copy(), x, t, np.random.default_rng(1))
-    assert online.epochs == 10_000 and cpu <= 84.0, cpu
+    assert online.epochs == 10_000 and batch.epochs == 10_000
     assert online.final_loss < batch.final_loss

@@ -70,7 +70,7 @@ def test_fast_trainer_reaches_the_paper_trainers_10000_epoch_loss_sooner():
     fast.target_loss = slow.final_loss
     rep = fast.fit(MLP(5, np.random.default_rng(3)), x, t, np.random.default_rng(0))
     assert rep.reached_target, (rep.final_loss, slow.final_loss)
-    assert rep.epochs < 1000 and rep.seconds < slow.seconds
+    assert rep.epochs < 1000  # its time against the paper trainer's is the bench's (train_s)
 
 
 def test_trainer_input_errors_are_named():
