@@ -1,10 +1,10 @@
 """The end-to-end session: glove source → spotter → command map → control loop → recorder.
 
-The glove's sample clock drives everything (DESIGN §4). Session time ``s`` is the sample's ``t``
-minus the first sample's ``t``. The :class:`~teleop.control.loop.ControlLoop` ticks every
-``control_period_s`` (100 Hz); tick ``k`` starts at ``s = k * control_period_s``. When a sample
-arrives at ``s``, every tick that starts before ``s`` runs first, then the sample is spotted and its
-command handed to the loop, so the tick starting at ``s`` sees it (the interleaving of
+The glove's sample clock drives everything (docs/architecture.md, the data path). Session time ``s``
+is the sample's ``t`` minus the first sample's ``t``. The :class:`~teleop.control.loop.ControlLoop`
+ticks every ``control_period_s`` (100 Hz); tick ``k`` starts at ``s = k * control_period_s``. When a
+sample arrives at ``s``, every tick that starts before ``s`` runs first, then the sample is spotted
+and its command handed to the loop, so the tick starting at ``s`` sees it (the interleaving of
 :func:`teleop.control.script_runner.run_script`). After the last sample (or at ``duration_s``) the
 ticks up to the end time run. Nothing waits on the wall clock: a replay or simulated glove runs as
 fast as the CPU allows, a serial glove at its own pace (its iterator blocks until the next record).

@@ -2,9 +2,8 @@
 
 Source: Neto, Pereira, Pires & Moreira, *Real-Time and Continuous Hand Gesture Spotting: an Approach
 Based on Artificial Neural Networks* (section III, Tables II–III). The mean recognition rates below
-are the ones the project's design document (DESIGN §1, the issue "Spotting … Tests 1–4 reproduced")
-quotes from the paper; the paper's public abstract agrees ("over 99 %" for ten gestures, "over 96 %"
-for thirty, e.g. the abstract as indexed at
+are the paper's (Tables II–III); the paper's public abstract agrees ("over 99 %" for ten gestures,
+"over 96 %" for thirty, e.g. the abstract as indexed at
 https://deepai.org/publication/real-time-and-continuous-hand-gesture-spotting-an-
 approach-based-on-artificial-neural-networks).
 
@@ -24,7 +23,7 @@ from dataclasses import dataclass, field
 PAPER_SOURCE = (
     "Neto, Pereira, Pires & Moreira, 'Real-Time and Continuous Hand Gesture Spotting: an Approach "
     "Based on Artificial Neural Networks', section III, Tables II-III "
-    "(mean RR as quoted in DESIGN.md and issue 4)"
+    "(mean recognition rates)"
 )
 
 

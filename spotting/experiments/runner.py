@@ -1,6 +1,6 @@
 """Running the paper's Tests 1–4 on the simulated glove, one job per (test, configuration, user).
 
-Protocol (the paper's section III, as DESIGN §1 reads it), per test and per simulated user:
+Protocol (the paper's section III, as docs/spotting.md reads it), per test and per simulated user:
 
 1. **Training data**: 20 demonstrations of every gesture of the test
    (:func:`spotting.experiments.user_data.make_user_data`). *Training time* (Table II) is the

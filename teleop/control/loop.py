@@ -36,7 +36,7 @@ __all__ = [
 ]
 
 CONTROL_PERIOD_S = 0.01
-"""IK / control tick (100 Hz, DESIGN §4)."""
+"""IK / control tick (100 Hz)."""
 
 TIME_EPS_S = 1e-9
 """Times closer than this are the same time (tick starts and arrivals are sums of periods)."""

@@ -5,8 +5,8 @@ and roughly aligned with it (the cup axis within ``max_tilt_rad`` of the face no
 over the face). Each box has its own weld equality ``suction_<box>`` in ``models/cell.xml``,
 inactive at start.
 Before a weld is switched on, the current pose of the box relative to the tool is written into
-``model.eq_data`` (MuJoCo would otherwise pull the box to the relative pose of the compiled model,
-DESIGN §7), so the box does not move when it is gripped.
+``model.eq_data`` (MuJoCo would otherwise pull the box to the relative pose of the compiled model),
+so the box does not move when it is gripped.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The command line as a whole (DESIGN §6): subcommands, exit status, one-line usage errors."""
+"""The command line as a whole: subcommands, exit status, one-line usage errors."""
 
 import importlib
 import importlib.metadata

@@ -1,5 +1,5 @@
-"""The one conformance test every ``GloveSource`` passes (DESIGN §5.2; GRT runs one template per
-classifier).
+"""The one conformance test every ``GloveSource`` passes (docs/architecture.md, "How to add …";
+GRT runs one template per classifier).
 
 To add a source, append a ``pytest.param(factory, id="name")`` to ``SOURCE_FACTORIES``:
 ``factory(tmp_path)`` returns a fresh, open source that yields a finite stream of at least 50

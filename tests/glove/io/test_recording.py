@@ -22,7 +22,7 @@ from tests.support.glove_fixtures import (
     simple_recording,
 )
 
-# pickle.dumps({"t": [0.0]}) written out, so the project never imports pickle (DESIGN: no pickle
+# pickle.dumps({"t": [0.0]}) written out, so the project never imports pickle (no pickle
 # anywhere).
 PICKLED_DICT = (
     b"\x80\x04\x95\x14\x00\x00\x00\x00\x00\x00\x00}\x94\x8c\x01t\x94]\x94G"
