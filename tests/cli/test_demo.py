@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
+from pathlib import Path
 
 import pytest
 
@@ -35,6 +38,13 @@ def test_pick_place_succeeds_writes_its_files_and_caches_the_spotter(tmp_path, c
     assert (out / "demo.rrd").stat().st_size > 0 and (out / "spotter.npz").is_file()
     text = capsys.readouterr().out
     assert "SUCCESS" in text and f"rerun {out / 'demo.rrd'}" in text
+    # issue 9's check of the recording, and issue 10's: it carries its blueprint
+    rerun = Path(sys.executable).with_name("rerun")
+    rrd = str(out / "demo.rrd")
+    verify = subprocess.run([str(rerun), "rrd", "verify", rrd], capture_output=True, text=True)
+    assert verify.returncode == 0, verify.stderr
+    printed = subprocess.run([str(rerun), "rrd", "print", rrd], capture_output=True, text=True)
+    assert "Blueprint" in printed.stdout + printed.stderr
     # the second run loads the spotter and gives the same session
     assert main(["demo", "--out", str(out), "--task", "pick-place", "--json", "-", "--quiet"]) == 0
     again = json.loads(capsys.readouterr().out)

@@ -89,11 +89,39 @@ def test_real_uc2017_ours_runs_on_every_user_quickly():
     )  # 40 epochs only: far from the full run, far above chance (4 %)
 
 
+@pytest.fixture(scope="module")
+def real_louo():
+    """The full protocol on the shipped UC2017 data (about 11 minutes here), run once for the
+    tests below."""
+    return evaluate_louo(load_uc2017(default_path()))["louo"]
+
+
 @pytest.mark.slow
-def test_real_uc2017_full_protocol_reproduces_the_reported_figures():
-    """The README's table (about 11 minutes here): paper 86.9 %, ours 91.9 % 24-way LOUO."""
-    r = evaluate_louo(load_uc2017(default_path()))["louo"]
+def test_real_uc2017_full_protocol_reproduces_the_reported_figures(real_louo):
+    """The documented figures: paper 86.9 %, ours 91.9 % 24-way LOUO."""
+    r = real_louo
     assert r["paper"]["accuracy"] == pytest.approx(86.9, abs=1.5)
     assert r["ours"]["accuracy"] == pytest.approx(91.9, abs=1.0)
     assert r["open_set"]["ours"]["recognised"] > r["open_set"]["paper"]["recognised"]
     assert r["open_set"]["ours"]["false_accept"] < 3.0
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(
+    strict=True,
+    reason="issue 12 target: >= 95 % without any labelled sample of the test user; measured 91.9 % "
+    "(ours, 24-way LOUO; user 1 lowest, docs/spotting.md)",
+)
+def test_real_uc2017_without_enrollment_reaches_95_percent(real_louo):
+    assert real_louo["ours"]["accuracy"] >= 95.0
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(
+    strict=True,
+    reason="issue 12 target: open set >= 90 % recognised with <= 1 % of non-gestures accepted; "
+    "measured 86.4 % with 1.9 % (ours, the two nets in series at thresholds 0.5)",
+)
+def test_real_uc2017_open_set_reaches_90_percent_with_1_percent_false_accepts(real_louo):
+    o = real_louo["open_set"]["ours"]
+    assert o["recognised"] >= 90.0 and o["false_accept"] <= 1.0

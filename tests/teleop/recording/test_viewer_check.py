@@ -1,6 +1,7 @@
 """The recording in a real browser: ``scripts/check_viewer.py`` judges a screenshot of Rerun's web
-viewer. Fast: the judgement on made-up screenshots. Slow: a pick-and-place recording served with
-``rerun --web-viewer`` and rendered in headless Chromium (software GL: 30-40 s)."""
+viewer. Fast: the judgement on made-up screenshots. Slow: the demo's recording (``demo --task
+pick-place``) served with ``rerun --web-viewer`` and rendered in headless Chromium (software GL:
+30-40 s), as ``make check-viewer`` does with ``out/demo.rrd``."""
 
 from __future__ import annotations
 
@@ -52,12 +53,11 @@ def test_the_judgement_wants_the_cell_left_and_plots_right():
 
 @pytest.mark.slow
 @pytest.mark.skipif(shutil.which("chromium") is None, reason="needs chromium")
-def test_the_pick_and_place_recording_renders_in_the_web_viewer(tmp_path):
-    render_cell = _script("render_cell")
-    rrd = tmp_path / "jog.rrd"
+def test_the_demos_recording_renders_in_the_web_viewer(tmp_path):
     env = dict(os.environ, PYTHONPATH=str(ROOT), RERUN_ANALYTICS="false")
-    jog = [sys.executable, "-m", "teleop.cli.main", "jog", "--commands", render_cell.PICK_AND_PLACE]
-    subprocess.run([*jog, "--rrd", str(rrd), "--quiet"], check=True, env=env, cwd=ROOT)
+    demo = [sys.executable, "-m", "teleop.cli.main", "demo", "--task", "pick-place"]
+    subprocess.run([*demo, "--out", str(tmp_path), "--quiet"], check=True, env=env, cwd=ROOT)
+    rrd = tmp_path / "demo.rrd"
     shot = tmp_path / "viewer.png"
     proc = subprocess.run(
         [sys.executable, str(ROOT / "scripts" / "check_viewer.py"), str(rrd), "--out", str(shot)],
