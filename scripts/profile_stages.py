@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
-"""Profiles for docs/benchmarks.md: ``python scripts/profile_stages.py run|reproduce [--top N]``.
+"""Profiles for docs/benchmarks.md: ``python scripts/profile_stages.py run|demo|reproduce``.
 
+``demo``: a fresh ``glove-teleop demo`` (training included) in a temporary folder, in this process.
 ``run``: a 60 s replay (the simulated paper sequence, as the bench's ``realtime_factor``) through
 ``Session`` with Rerun recording, under cProfile. ``reproduce``: the default reproduction with 1
 worker in this process (worker processes hide their time from cProfile). Prints the top functions
@@ -26,6 +27,18 @@ STAGES_RUN = {
     "logging (Rerun recorder: log_* and close)": ("recorder.py", "log_"),
     "  Rerun close/flush": ("recorder.py", "close"),
     "JogController.step (total)": ("controller.py", "step"),
+}
+STAGES_DEMO = {
+    "train the spotter (train_spotter)": ("pipeline.py", "train_spotter"),
+    "simulate the demonstrations (simulate_session)": ("simulated.py", "simulate_session"),
+    "the session (run_demo)": ("demo.py", "run_demo"),
+    "  the operator and its glove (_next_sample)": ("operator.py", "_next_sample"),
+    "  spotting (Spotter.push)": ("spotter.py", "push"),
+    "  JogController.step (total)": ("controller.py", "step"),
+    "    IK (FastIK.solve, incl. collision rows)": ("fast_ik.py", "solve"),
+    "    safety: obstacle distances (controller)": ("safety.py", "collision"),
+    "  physics (Cell.step)": ("cell.py", "step"),
+    "  logging (Rerun recorder: log_* and close)": ("recorder.py", "log_"),
 }
 STAGES_REPRODUCE = {
     "simulate users (make_user_data)": ("user_data.py", "make_user_data"),
@@ -69,6 +82,22 @@ def profile_run(top: int) -> None:
     _stage_split(stats, STAGES_RUN, wall)
 
 
+def profile_demo(top: int) -> None:
+    from teleop.cli.main import main
+
+    with tempfile.TemporaryDirectory() as d:
+        prof = cProfile.Profile()
+        t0 = time.perf_counter()
+        prof.enable()
+        rc = main(["demo", "--out", d, "--quiet"])
+        prof.disable()
+        wall = time.perf_counter() - t0
+    print(f"demo (fresh, training included): exit {rc}, {wall:.1f} s under cProfile")
+    stats = pstats.Stats(prof).sort_stats("cumulative")
+    stats.print_stats(top)
+    _stage_split(stats, STAGES_DEMO, wall)
+
+
 def profile_reproduce(top: int) -> None:
     from spotting.experiments import run_experiments
 
@@ -85,10 +114,10 @@ def profile_reproduce(top: int) -> None:
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("what", choices=("run", "reproduce"))
+    p.add_argument("what", choices=("run", "demo", "reproduce"))
     p.add_argument("--top", type=int, default=25)
     args = p.parse_args()
-    (profile_run if args.what == "run" else profile_reproduce)(args.top)
+    {"run": profile_run, "demo": profile_demo, "reproduce": profile_reproduce}[args.what](args.top)
 
 
 if __name__ == "__main__":

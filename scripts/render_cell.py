@@ -1,4 +1,4 @@
-"""Render the cell offscreen mid-pick (box_medium held over the tray) for the README.
+"""Render the cell offscreen mid-pick (box_medium held over the tray): docs/images/cell.png.
 
     .venv/bin/python scripts/render_cell.py [--out docs/images/cell.png] [--at 6.5]
 

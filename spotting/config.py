@@ -245,8 +245,8 @@ class SpotterConfig:
         k = 8 samples (at most 105 ms added latency), m = 3: measured on the simulated glove (user
         1, training demonstrations + a free session, the paper's sequence × 50), k = 1/4/8/12 gave
         100/86/42/16 insertions per 1000 gestures at mean RR 93.4/92.0/91.2/91.0 % and latency p95
-        0/15/64/125 ms; m = 3 instead of 1 cut spurious switches from 33 to 5 at k = 4 (README,
-        "Training and evaluating").
+        0/15/64/125 ms; m = 3 instead of 1 cut spurious switches from 33 to 5 at k = 4
+        (docs/spotting.md, "Training and evaluating").
         """
         base: dict[str, Any] = dict(
             n_lag=n_lag,

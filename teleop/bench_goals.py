@@ -10,6 +10,7 @@ figures that miss their target.
 
 from __future__ import annotations
 
+import json
 import os
 import platform
 import statistics
@@ -201,18 +202,11 @@ def reproduce_wall(quick: bool, measured_s: float | None = None) -> Goal:
 
 def demo_run(quick: bool) -> dict[str, Goal]:
     """A fresh ``glove-teleop demo`` (training included) in a subprocess: wall time, peak RSS."""
-    import importlib.util
-
-    if importlib.util.find_spec("teleop.cli.demo") is None:
-        why = "no `demo` subcommand in this build (teleop.cli.demo is not importable)"
-        return {
-            "wall_s": goal(None, 60.0, Better.LOWER, why),
-            "peak_rss_mb": goal(None, 600.0, Better.LOWER, why),
-        }
     if quick:
         return {
             "wall_s": goal(None, 60.0, Better.LOWER, "not run with --quick"),
             "peak_rss_mb": goal(None, 600.0, Better.LOWER, "not run with --quick"),
+            "realtime_factor": goal(None, None, Better.HIGHER, "not run with --quick"),
         }
     # VmHWM, not getrusage's ru_maxrss: Linux carries ru_maxrss across fork + exec, so a child of
     # a bench that has grown to ~750 MB (reproduce, training) would report the bench's own peak
@@ -230,12 +224,21 @@ def demo_run(quick: bool) -> dict[str, Goal]:
             [sys.executable, "-c", child], cwd=d, check=True, capture_output=True, text=True
         )
         wall = time.perf_counter() - t0
+        summary = json.loads((Path(d) / "out" / "summary.json").read_text())
     line = [x for x in done.stdout.splitlines() if x.startswith("PEAK_RSS_KB")][-1]
     rss_mb = float(line.split()[1]) / 1024.0
     note = f"`glove-teleop demo --quiet` in a fresh temp dir; load {_load():.2f}"
     return {
         "wall_s": goal(wall, 60.0, Better.LOWER, note),
         "peak_rss_mb": goal(rss_mb, 600.0, Better.LOWER, note + "; the child's VmHWM"),
+        # the closed loop beside the replay's figure: the operator, spotter, controller and
+        # recorder of the same run (summary.json's realtime_factor: simulated s per session wall s)
+        "realtime_factor": goal(
+            summary["realtime_factor"],
+            None,
+            Better.HIGHER,
+            note + "; the session only (training excluded), with Rerun",
+        ),
     }
 
 

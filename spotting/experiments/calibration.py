@@ -2,7 +2,7 @@
 
 The simulator's difficulty (:data:`CALIBRATED_SIM_OVERRIDES`, applied by :func:`calibrated_sim`)
 was calibrated once so that ``paper`` lands within ±1.5 points of the paper's mean RR in every
-test; the calibration is documented beside the constant and in the README ("Reproducing the
+test; the calibration is documented beside the constant and in docs/spotting.md ("Reproducing the
 paper").
 """
 
@@ -20,7 +20,8 @@ CALIBRATED_SIM_OVERRIDES: dict[str, Any] = {
     "user_finger_lag_std": 0.05,
     "finger_lag_bias": (0.2, 0.2, 0.0, 0.0, 0.0, 0.0),
 }
-"""SimConfig fields that differ from the simulator's defaults, found by the calibration (README).
+"""SimConfig fields that differ from the simulator's defaults, found by the calibration
+(docs/spotting.md).
 
 Measured with ``paper`` on Test 1 (seed 0, 100 repetitions; 2 users unless said):
 

@@ -93,16 +93,24 @@ def test_cli_json_has_the_goal_keys_and_exits_1_on_a_missed_goal(monkeypatch, tm
     assert main(["bench", "--quick", "--json", str(out)]) == 1
 
 
-def test_machine_names_the_versions_and_demo_is_null_with_a_reason_without_the_subcommand():
+def test_machine_names_the_versions():
     m = bench_goals.machine()
     assert {"cpu", "cores", "python", "numpy", "mujoco", "mink", "rerun"} <= set(m)
     assert m["mink"] == "1.3.0" and m["cores"] >= 1
-    import importlib.util
 
-    if importlib.util.find_spec("teleop.cli.demo") is None:
-        d = bench_goals.demo_run(quick=False)
-        assert d["wall_s"]["value"] is None and "no `demo` subcommand" in d["wall_s"]["note"]
-        assert d["peak_rss_mb"]["target"] == 600.0
+
+def test_quick_leaves_the_demo_figures_null_with_the_reason():
+    d = bench_goals.demo_run(quick=True)
+    assert set(d) == {"wall_s", "peak_rss_mb", "realtime_factor"}
+    assert all(v["value"] is None and "--quick" in v["note"] for v in d.values())
+
+
+@pytest.mark.slow  # a fresh demo in a subprocess, training included (~12 s of CPU)
+def test_the_demo_figures_come_from_a_real_fresh_demo():
+    d = bench_goals.demo_run(quick=False)
+    assert d["wall_s"]["target"] == 60.0 and d["peak_rss_mb"]["target"] == 600.0
+    assert d["wall_s"]["value"] > 0 and 50.0 < d["peak_rss_mb"]["value"]
+    assert d["realtime_factor"]["value"] > 0 and "training excluded" in d["realtime_factor"]["note"]
 
 
 def test_spot_goals_are_measured_on_a_real_spotter():

@@ -97,5 +97,5 @@ def test_simulated_spreads_are_within_a_factor_1_5_of_the_real_ones_for_most_cha
     ok_w = (within > 1 / 1.5) & (within < 1.5)
     ok_b = (between > 1 / 1.5) & (between < 1.5)
     assert ok_w.all(), [CHANNEL_NAMES[i] for i in np.flatnonzero(~ok_w)]
-    # the one known miss: the real little-DIP sensor barely responds (README, "The simulated glove")
+    # the one known miss: the real little-DIP sensor barely responds (docs/glove-and-simulator.md)
     assert [CHANNEL_NAMES[i] for i in np.flatnonzero(~ok_b)] == ["little_dip"]
