@@ -1,7 +1,8 @@
 """Running the experiment jobs as Ray tasks: one machine's cores or a whole cluster.
 
-The jobs of :func:`~spotting.experiments.runner.run_experiments` are independent (test ×
-configuration × user, each deriving its seeds from those), so they map onto Ray tasks one to one.
+The experiment jobs of :func:`spotting.experiments.jobs.run_jobs` are independent (``reproduce``'s
+test × configuration × user, UC2017 LOUO's configuration × held-out user, its enrollment's k ×
+user; each derives its seeds from those), so they map onto Ray tasks one to one.
 Ray is optional (``pip install 'glove-teleop[cluster]'``); the process pool stays the default.
 
 - Local: ``ray_address=None`` starts a private Ray instance with ``jobs`` CPUs and stops it after.

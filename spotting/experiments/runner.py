@@ -38,6 +38,7 @@ from spotting.errors import SpottingError
 from spotting.evaluation.stream_metrics import StreamMetrics, stream_metrics
 from spotting.evaluation.trace import StreamTrace
 from spotting.experiments.calibration import calibrated_sim
+from spotting.experiments.jobs import check_jobs, run_jobs
 from spotting.experiments.paper_tests import (
     CONFIG_NAMES,
     TESTS,
@@ -57,9 +58,6 @@ from spotting.experiments.user_data import (
 from spotting.training.pipeline import train_spotter
 
 log = logging.getLogger(__name__)
-
-BACKENDS = ("process", "ray")
-"""Where the jobs run: the process pool of this machine (default) or Ray tasks."""
 
 ProgressFn = Callable[[str], None]
 """``progress(note)``: called once per finished job (one user's spotter trained and scored)."""
@@ -233,10 +231,7 @@ def run_experiments(
     badc = [c for c in configs if c not in CONFIG_NAMES]
     if badc:
         raise SpottingError(f"unknown configuration(s) {badc}; expected {', '.join(CONFIG_NAMES)}")
-    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
-        raise SpottingError(f"run_experiments: jobs must be a positive integer, got {jobs!r}")
-    if backend not in BACKENDS:
-        raise SpottingError(f"run_experiments: backend must be one of {BACKENDS}, got {backend!r}")
+    check_jobs(jobs, backend, "run_experiments")
     if settings.sim is None:
         settings = dataclasses.replace(settings, sim=calibrated_sim())
     numbers = sorted(dict.fromkeys(tests))
@@ -256,36 +251,9 @@ def run_experiments(
                 f"RR {o.metrics.mean_rr_pct:.1f}%"
             )
 
-    if backend == "ray":
-        from spotting.experiments.ray_backend import run_on_ray
-
-        jobs_args = [(n, c, u, settings, traces) for n, c, u in work]
-        for o in run_on_ray(_job, jobs_args, jobs, ray_address):
-            note(o)
-    elif jobs == 1 or len(work) == 1:
-        for n, c, u in work:
-            note(_job(n, c, u, settings, traces))
-    else:
-        import multiprocessing
-        import os
-        from concurrent.futures import ProcessPoolExecutor, as_completed
-
-        # Spawned workers start single-threaded (OpenBLAS reads this at import) and inherit nothing
-        # else.
-        old = os.environ.get("OPENBLAS_NUM_THREADS")
-        os.environ["OPENBLAS_NUM_THREADS"] = "1"
-        try:
-            with ProcessPoolExecutor(
-                max_workers=min(jobs, len(work)), mp_context=multiprocessing.get_context("spawn")
-            ) as pool:
-                futures = [pool.submit(_job, n, c, u, settings, traces) for n, c, u in work]
-                for f in as_completed(futures):
-                    note(f.result())
-        finally:
-            if old is None:
-                os.environ.pop("OPENBLAS_NUM_THREADS", None)
-            else:
-                os.environ["OPENBLAS_NUM_THREADS"] = old
+    jobs_args = [(n, c, u, settings, traces) for n, c, u in work]
+    for o in run_jobs(_job, jobs_args, jobs, backend, ray_address, who="run_experiments"):
+        note(o)
     out: dict[int, TestResult] = {}
     for n in numbers:
         spec = TESTS[n]
