@@ -18,6 +18,9 @@ user), and the open set of the paper's two-net spotter: net 1 on classes 1–18 
 negatives), net 2 on 19–24 (1–18 as negatives); a gesture snapshot is *recognised* when net 1
 accepts its true class (highest output ≥ 0.5) and net 2 does not veto (highest output ≥ 0.5); a
 non-gesture snapshot is *accepted* (a false accept) when some gesture is reported.
+
+Every (configuration, held-out user) is an independent job; :func:`evaluate_louo` runs them in this
+process, on worker processes or as Ray tasks, with the same figures either way.
 """
 
 from __future__ import annotations
@@ -32,6 +35,7 @@ import numpy as np
 from glove.datasets.uc2017 import GESTURE_CLASSES, NON_GESTURE_CLASSES, UC2017Data
 from spotting.blas_threads import blas_threads
 from spotting.errors import SpottingError, TrainingDataError
+from spotting.experiments.jobs import check_jobs, run_jobs
 from spotting.features import Scaler
 from spotting.mlp import MLP
 from spotting.training.trainers import BackpropMomentum, IRpropPlus
@@ -39,7 +43,7 @@ from spotting.training.trainers import BackpropMomentum, IRpropPlus
 log = logging.getLogger(__name__)
 
 Progress = Callable[[str], None]
-"""``progress(message)``, called after each trained net."""
+"""``progress(message)``, called once per finished job (one configuration, one held-out user)."""
 
 
 @dataclass(frozen=True)
@@ -104,67 +108,165 @@ def _targets(gesture: np.ndarray, classes: np.ndarray) -> np.ndarray:
     return t  # rows of classes not in ``classes`` are all zero: the paper's negatives
 
 
-class _Fitter:
-    def __init__(self, config: str, s: LouoSettings, progress: Progress | None):
-        self.config, self.s, self.progress = config, s, progress
-        self.n_nets = 0
-        self.seconds = 0.0
+NETS_PER_USER = 3
+"""Nets trained per held-out user and configuration: the 24-way net, net 1 and net 2."""
 
-    def outputs(
-        self, x_tr: np.ndarray, t_tr: np.ndarray, x_te: np.ndarray, stage: str
-    ) -> np.ndarray:
-        s = self.s
+
+def _outputs(
+    config: str, s: LouoSettings, x_tr: np.ndarray, t_tr: np.ndarray, x_te: np.ndarray, net: int
+) -> np.ndarray:
+    """Train configuration ``config``'s net number ``net`` (of that configuration, counted over
+    the users in order: user index i has nets 3i, 3i+1, 3i+2) and return its outputs on ``x_te``.
+
+    The net index seeds the initialisation (``[seed, net]``, ``[seed, net, e]`` for ensemble
+    member e), so a job computes the same net whichever process runs it.
+    """
+    k = t_tr.shape[1]
+    if config == "paper":
+        net_ = MLP(k, np.random.default_rng([s.seed, net]), n_hidden=s.hidden)
+        BackpropMomentum(0.1, 0.1, s.paper_epochs).fit(
+            net_, x_tr, t_tr, np.random.default_rng(s.seed)
+        )
+        return net_.forward(x_te)
+    y = np.zeros((x_te.shape[0], k))
+    for e in range(s.ensemble):
+        rng = np.random.default_rng([s.seed, net, e])
+        net_ = MLP(k, rng, n_hidden=s.hidden)
+        xa = np.concatenate([x_tr, x_tr + s.noise * rng.standard_normal(x_tr.shape)])
+        ta = np.concatenate([t_tr, t_tr])
+        IRpropPlus(s.ours_epochs, weight_decay=s.weight_decay).fit(net_, xa, ta, rng)
+        y += net_.forward(x_te)
+    y /= s.ensemble
+    return y
+
+
+@dataclass(frozen=True)
+class UserFit:
+    """One job's outcome: configuration ``config`` trained without user ``user``, scored on it.
+
+    Counts of the held-out user's snapshots: ``correct`` of ``n`` right 24-way; ``recognised`` of
+    ``n_gesture`` gesture snapshots recognised by the two nets in series; ``false_accepts`` of
+    ``n_nongesture`` non-gesture snapshots reported as a gesture. ``seconds``: the wall time of
+    the job's three fits.
+    """
+
+    config: str
+    user_index: int
+    user: int
+    correct: int
+    n: int
+    recognised: int
+    n_gesture: int
+    false_accepts: int
+    n_nongesture: int
+    seconds: float
+
+
+def _inputs(data: UC2017Data, config: str) -> np.ndarray:
+    raw = data.raw.astype(np.float64)
+    return raw if config == "paper" else per_user_standardise(raw, data.user)
+
+
+def louo_job(data: UC2017Data, settings: LouoSettings, config: str, user_index: int) -> UserFit:
+    """One job of :func:`evaluate_louo` (also the worker function): ``config`` trained on every
+    user but ``data.users[user_index]``, tested on that one."""
+    with blas_threads(1):
+        s = settings
+        u = data.users[user_index]
+        gesture = data.gesture.astype(np.int64)
+        all_classes = np.arange(1, 25)
+        g_classes = np.array(list(GESTURE_CLASSES))
+        ng_classes = np.array(list(NON_GESTURE_CLASSES))
+        feats = _features(_inputs(data, config))
+        tr, te = data.user != u, data.user == u
+        scaler = Scaler.fit(feats[tr])
+        x_tr, x_te = scaler.transform(feats[tr]), scaler.transform(feats[te])
+        g_tr, g_te = gesture[tr], gesture[te]
+        net = NETS_PER_USER * user_index
         t0 = time.perf_counter()
-        k = t_tr.shape[1]
-        if self.config == "paper":
-            net = MLP(k, np.random.default_rng([s.seed, self.n_nets]), n_hidden=s.hidden)
-            BackpropMomentum(0.1, 0.1, s.paper_epochs).fit(
-                net, x_tr, t_tr, np.random.default_rng(s.seed)
-            )
-            y = net.forward(x_te)
-        else:
-            y = np.zeros((x_te.shape[0], k))
-            for e in range(s.ensemble):
-                rng = np.random.default_rng([s.seed, self.n_nets, e])
-                net = MLP(k, rng, n_hidden=s.hidden)
-                xa = np.concatenate([x_tr, x_tr + s.noise * rng.standard_normal(x_tr.shape)])
-                ta = np.concatenate([t_tr, t_tr])
-                IRpropPlus(s.ours_epochs, weight_decay=s.weight_decay).fit(net, xa, ta, rng)
-                y += net.forward(x_te)
-            y /= s.ensemble
-        self.n_nets += 1
-        dt = time.perf_counter() - t0
-        self.seconds += dt
-        if self.progress is not None:
-            self.progress(f"{self.config} {stage} ({dt:.1f} s)")
-        return y
+        # 24-way
+        y = _outputs(config, s, x_tr, _targets(g_tr, all_classes), x_te, net)
+        correct = int(np.sum(all_classes[y.argmax(1)] == g_te))
+        # open set: the two nets in series
+        y1 = _outputs(config, s, x_tr, _targets(g_tr, g_classes), x_te, net + 1)
+        y2 = _outputs(config, s, x_tr, _targets(g_tr, ng_classes), x_te, net + 2)
+        seconds = time.perf_counter() - t0
+        c = y1.argmax(1)
+        accepted = (y1[np.arange(len(c)), c] >= s.accept_threshold) & ~(
+            y2.max(1) >= s.reject_threshold
+        )
+        reported = np.where(accepted, g_classes[c], 0)
+        is_g = np.isin(g_te, g_classes)
+        return UserFit(
+            config=config,
+            user_index=user_index,
+            user=int(u),
+            correct=correct,
+            n=int(te.sum()),
+            recognised=int(np.sum(reported[is_g] == g_te[is_g])),
+            n_gesture=int(is_g.sum()),
+            false_accepts=int(np.sum(reported[~is_g] != 0)),
+            n_nongesture=int((~is_g).sum()),
+            seconds=seconds,
+        )
 
 
 def evaluate_louo(
-    data: UC2017Data, settings: LouoSettings | None = None, *, progress: Progress | None = None
+    data: UC2017Data,
+    settings: LouoSettings | None = None,
+    *,
+    progress: Progress | None = None,
+    jobs: int = 1,
+    backend: str = "process",
+    ray_address: str | None = None,
 ) -> dict:
     """Run the LOUO protocol (default settings: ``LouoSettings()``); returns the JSON document of
-    the issue (percent), plus ``details``."""
-    with blas_threads(1):
-        return _evaluate(data, settings if settings is not None else LouoSettings(), progress)
+    the issue (percent), plus ``details``.
 
+    Every (configuration, held-out user) is one job (:func:`louo_job`), run by
+    :func:`spotting.experiments.jobs.run_jobs`: in this process (``jobs=1``), on ``jobs`` worker
+    processes, or as Ray tasks (``backend="ray"``, on a local instance of ``jobs`` CPUs or the
+    cluster at ``ray_address``). Each job seeds its nets from (seed, net index), so every figure is
+    the same for any ``jobs`` and backend; only ``details.seconds`` (per configuration, the sum of
+    its jobs' fit times) is measured. ``progress(message)`` is called once per finished job.
 
-def _evaluate(data: UC2017Data, settings: LouoSettings, progress: Progress | None) -> dict:
+    Raises:
+        SpottingError: bad ``jobs`` or ``backend``.
+        TrainingDataError: fewer than 2 users.
+    """
+    settings = settings if settings is not None else LouoSettings()
+    check_jobs(jobs, backend, "evaluate_louo")
     users = data.users
     if len(users) < 2:
         raise TrainingDataError(
             f"leave-one-user-out needs at least 2 users, the data holds {len(users)}"
         )
-    raw = data.raw.astype(np.float64)
-    gesture = data.gesture.astype(np.int64)
-    all_classes = np.arange(1, 25)
-    g_classes = np.array(list(GESTURE_CLASSES))
-    ng_classes = np.array(list(NON_GESTURE_CLASSES))
-    inputs = {"paper": raw, "ours": per_user_standardise(raw, data.user)}
+    work = [(data, settings, c, i) for c in settings.configs for i in range(len(users))]
+    work.sort(key=lambda w: w[2] != "paper")  # longest first: 10 000 backprop epochs a net
+    fits: dict[tuple[str, int], UserFit] = {}
+    for f in run_jobs(louo_job, work, jobs, backend, ray_address, who="evaluate_louo"):
+        fits[f.config, f.user_index] = f
+        log.info(
+            "%s user %s: 24-way %.1f %%, recognised %.1f %%, false accept %.1f %%",
+            f.config,
+            f.user,
+            100.0 * f.correct / f.n,
+            100.0 * f.recognised / max(1, f.n_gesture),
+            100.0 * f.false_accepts / max(1, f.n_nongesture),
+        )
+        if progress is not None:
+            progress(f"{f.config} user {f.user}: 24-way {100.0 * f.correct / f.n:.1f} %")
+    return _aggregate(data, settings, fits)
+
+
+def _aggregate(
+    data: UC2017Data, settings: LouoSettings, fits: dict[tuple[str, int], UserFit]
+) -> dict:
+    """The JSON document from the jobs' outcomes, summed over the users in order."""
     louo: dict = {}
     open_set: dict = {}
     details: dict = {
-        "users": [int(u) for u in users],
+        "users": [int(u) for u in data.users],
         "n_snapshots": len(data),
         "settings": {
             k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(settings).items()
@@ -172,58 +274,26 @@ def _evaluate(data: UC2017Data, settings: LouoSettings, progress: Progress | Non
         "seconds": {},
     }
     for config in settings.configs:
-        fit = _Fitter(config, settings, progress)
-        feats = _features(inputs[config])
-        correct_all = 0
-        per_user: dict[str, float] = {}
-        rec_hits = rec_n = fa_hits = fa_n = 0
-        open_per_user: dict[str, dict[str, float]] = {}
-        for u in users:
-            tr, te = data.user != u, data.user == u
-            scaler = Scaler.fit(feats[tr])
-            x_tr, x_te = scaler.transform(feats[tr]), scaler.transform(feats[te])
-            g_tr, g_te = gesture[tr], gesture[te]
-            # 24-way
-            y = fit.outputs(x_tr, _targets(g_tr, all_classes), x_te, f"user {u}: 24-way")
-            pred = all_classes[y.argmax(1)]
-            ok = int(np.sum(pred == g_te))
-            correct_all += ok
-            per_user[str(u)] = 100.0 * ok / int(te.sum())
-            # open set: the two nets in series
-            y1 = fit.outputs(x_tr, _targets(g_tr, g_classes), x_te, f"user {u}: net 1")
-            y2 = fit.outputs(x_tr, _targets(g_tr, ng_classes), x_te, f"user {u}: net 2")
-            c = y1.argmax(1)
-            accepted = (y1[np.arange(len(c)), c] >= settings.accept_threshold) & ~(
-                y2.max(1) >= settings.reject_threshold
-            )
-            reported = np.where(accepted, g_classes[c], 0)
-            is_g = np.isin(g_te, g_classes)
-            r_hits, f_hits = (
-                int(np.sum(reported[is_g] == g_te[is_g])),
-                int(np.sum(reported[~is_g] != 0)),
-            )
-            rec_hits += r_hits
-            rec_n += int(is_g.sum())
-            fa_hits += f_hits
-            fa_n += int((~is_g).sum())
-            open_per_user[str(u)] = {
-                "recognised": 100.0 * r_hits / max(1, int(is_g.sum())),
-                "false_accept": 100.0 * f_hits / max(1, int((~is_g).sum())),
-            }
-            log.info(
-                "%s user %s: 24-way %.1f %%, recognised %.1f %%, false accept %.1f %%",
-                config,
-                u,
-                per_user[str(u)],
-                open_per_user[str(u)]["recognised"],
-                open_per_user[str(u)]["false_accept"],
-            )
-        louo[config] = {"accuracy": 100.0 * correct_all / len(data), "per_user": per_user}
-        open_set[config] = {
-            "recognised": 100.0 * rec_hits / max(1, rec_n),
-            "false_accept": 100.0 * fa_hits / max(1, fa_n),
+        mine = [fits[config, i] for i in range(len(data.users))]
+        louo[config] = {
+            "accuracy": 100.0 * sum(f.correct for f in mine) / len(data),
+            "per_user": {str(f.user): 100.0 * f.correct / f.n for f in mine},
         }
-        details["seconds"][config] = fit.seconds
-        details.setdefault("open_set_per_user", {})[config] = open_per_user
+        open_set[config] = {
+            "recognised": 100.0
+            * sum(f.recognised for f in mine)
+            / max(1, sum(f.n_gesture for f in mine)),
+            "false_accept": 100.0
+            * sum(f.false_accepts for f in mine)
+            / max(1, sum(f.n_nongesture for f in mine)),
+        }
+        details["seconds"][config] = sum(f.seconds for f in mine)
+        details.setdefault("open_set_per_user", {})[config] = {
+            str(f.user): {
+                "recognised": 100.0 * f.recognised / max(1, f.n_gesture),
+                "false_accept": 100.0 * f.false_accepts / max(1, f.n_nongesture),
+            }
+            for f in mine
+        }
     louo["open_set"] = open_set
     return {"louo": louo, "details": details}

@@ -1,4 +1,5 @@
-"""Tests of spotting/experiments/ray_backend.py: Ray tasks give the process pool's tables."""
+"""Tests of spotting/experiments/ray_backend.py: Ray tasks give the process pool's tables and
+UC2017 LOUO figures."""
 
 from __future__ import annotations
 
@@ -31,6 +32,21 @@ def test_ray_backend_on_a_local_2_cpu_instance_gives_the_process_pools_tables():
             {u: m.to_dict() for u, m in a.per_user.items()},
             {u: m.to_dict() for u, m in b.per_user.items()},
         )
+
+
+@pytest.mark.slow  # a Ray start and two small LOUO runs
+def test_ray_backend_gives_the_process_pools_uc2017_louo(tmp_path):
+    pytest.importorskip("ray", reason="Ray is not installed (pip install 'glove-teleop[cluster]')")
+    from glove.datasets.uc2017 import load_uc2017
+    from spotting.experiments.uc2017_louo import LouoSettings, evaluate_louo
+    from tests.support import uc2017_synth
+
+    data = load_uc2017(uc2017_synth.write_csv(tmp_path / "sg24.csv"))
+    quick = LouoSettings(paper_epochs=1500, ours_epochs=80, ensemble=1)
+    pooled = evaluate_louo(data, quick, jobs=2)
+    on_ray = evaluate_louo(data, quick, jobs=2, backend="ray")
+    assert on_ray["louo"] == pooled["louo"]
+    assert on_ray["details"]["open_set_per_user"] == pooled["details"]["open_set_per_user"]
 
 
 def _same(a: object, b: object) -> bool:

@@ -26,15 +26,34 @@ def test_enrollment_rows_take_k_per_class_and_refuse_too_few():
     assert enrollment_rows(gesture, rows, 3, np.random.default_rng(0)) is None
 
 
-def test_enrolled_louo_scores_only_the_snapshots_not_used_for_enrollment(synthetic):
-    s = LouoSettings(ours_epochs=40, ensemble=1)
-    res = evaluate_louo_enrolled(synthetic, (1, 3, 4), s)
+SETTINGS = LouoSettings(ours_epochs=40, ensemble=1)
+
+
+@pytest.fixture(scope="module")
+def serial(synthetic):
+    return evaluate_louo_enrolled(synthetic, (1, 3, 4), SETTINGS)
+
+
+def test_enrolled_louo_scores_only_the_snapshots_not_used_for_enrollment(serial):
+    res = serial
     assert sorted(res["enrolled"]) == ["1", "3", "4"]
     assert set(res["enrolled"]["1"]["per_user"]) == {"1", "2", "3"}
     assert 0 <= res["enrolled"]["1"]["accuracy"] <= 100
     assert res["details"]["skipped_users"] == {"4": [1, 2, 3]}  # 4 per class: none left to score
     assert res["enrolled"]["4"] == {"accuracy": None, "per_user": {}}
     assert "ours adapted" in res["details"]["method"]
+
+
+def test_worker_processes_give_the_serial_figures_bit_for_bit(synthetic, serial):
+    """One job per (k, held-out user), seeded by (seed, user, k); progress once per job, the
+    skipped (k = 4) ones included."""
+    notes: list[str] = []
+    pooled = evaluate_louo_enrolled(synthetic, (1, 3, 4), SETTINGS, jobs=2, progress=notes.append)
+    assert pooled["enrolled"] == serial["enrolled"]
+    untimed = {k: v for k, v in serial["details"].items() if k != "seconds"}
+    assert {k: v for k, v in pooled["details"].items() if k != "seconds"} == untimed
+    assert pooled["details"]["seconds"] > 0
+    assert len(notes) == 3 * 3 and sum(n.endswith("skipped") for n in notes) == 3
 
 
 @pytest.mark.slow

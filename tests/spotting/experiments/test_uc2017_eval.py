@@ -54,6 +54,32 @@ def test_per_user_standardisation_undoes_user_offsets(result):
     assert louo["ours"]["accuracy"] > louo["paper"]["accuracy"]
 
 
+def untimed(details: dict) -> dict:
+    """``details`` without its measured times."""
+    return {k: v for k, v in details.items() if k != "seconds"}
+
+
+def test_worker_processes_give_the_serial_figures_bit_for_bit(synthetic, result):
+    """One job per (configuration, held-out user), each seeding its nets from its net indices:
+    the same floats whatever runs them. Progress: once per finished job."""
+    notes: list[str] = []
+    pooled = evaluate_louo(synthetic, QUICK, jobs=2, progress=notes.append)
+    assert pooled["louo"] == result["louo"]
+    assert untimed(pooled["details"]) == untimed(result["details"])
+    assert set(pooled["details"]["seconds"]) == {"paper", "ours"}
+    assert all(s > 0 for s in pooled["details"]["seconds"].values())
+    assert len(notes) == 2 * 3 and sorted(n.split(":")[0] for n in notes) == [
+        f"{c} user {u}" for c in ("ours", "paper") for u in (1, 2, 3)
+    ]
+
+
+def test_bad_jobs_and_backend_are_refused(synthetic):
+    with pytest.raises(SpottingError, match="evaluate_louo: jobs must be a positive integer"):
+        evaluate_louo(synthetic, QUICK, jobs=0)
+    with pytest.raises(SpottingError, match="evaluate_louo: backend must be one of"):
+        evaluate_louo(synthetic, QUICK, backend="dask")
+
+
 def test_per_user_standardise_uses_each_users_own_statistics():
     raw = np.array([[1.0, 10.0], [3.0, 10.0], [100.0, 0.0], [300.0, 2.0]])
     z = per_user_standardise(raw, np.array([1, 1, 2, 2]))
@@ -91,9 +117,9 @@ def test_real_uc2017_ours_runs_on_every_user_quickly():
 
 @pytest.fixture(scope="module")
 def real_louo():
-    """The full protocol on the shipped UC2017 data (about 11 minutes here), run once for the
-    tests below."""
-    return evaluate_louo(load_uc2017(default_path()))["louo"]
+    """The full protocol on the shipped UC2017 data (about 11 minutes of CPU), run once for the
+    tests below, on 2 worker processes (the figures do not depend on it)."""
+    return evaluate_louo(load_uc2017(default_path()), jobs=2)["louo"]
 
 
 @pytest.mark.slow
