@@ -31,8 +31,10 @@ DESCRIPTION = (
 )
 
 
-SHIPPED_UC2017 = "shipped"
-"""``--uc2017`` without a file: the library's default copy of the data set."""
+SHIPPED_UC2017 = Path("shipped")
+"""``--uc2017`` without a file: the library's default copy of the data set (``default_path()``).
+Told apart by identity: argparse leaves a ``const`` that is not a string as it is (a string
+``const`` would go through ``type``), whereas a file on the command line is a new ``Path``."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -258,7 +260,7 @@ def _run_uc2017(args: argparse.Namespace) -> int:
         )
     except SpottingError as exc:
         raise UsageError(str(exc)) from None
-    data = load_uc2017(None if args.uc2017 == SHIPPED_UC2017 else args.uc2017)
+    data = load_uc2017(None if args.uc2017 is SHIPPED_UC2017 else args.uc2017)
     n_users = len(data.users)
     per_config = 3 * n_users
     bar = Progress("evaluate uc2017 louo", per_config * len(configs), quiet=args.quiet)

@@ -142,6 +142,14 @@ def test_evaluate_uc2017_louo_writes_the_issues_json(tmp_path, capsys):
     assert "ours k=1" in out
 
 
+def test_uc2017_without_csv_reads_the_default_copy(tmp_path, monkeypatch, capsys):
+    from glove.datasets.uc2017 import ENV_PATH
+
+    monkeypatch.setenv(ENV_PATH, str(tmp_path / "nowhere.csv"))  # where default_path() points
+    assert main(["evaluate", "--uc2017", "--protocol", "louo", "--quiet"]) == 2
+    assert "nowhere.csv: no such UC2017 file" in capsys.readouterr().err
+
+
 def test_snapshot_recordings_get_static_accuracy_with_open_set_rates(tmp_path, capsys):
     from glove.datasets.uc2017 import load_uc2017, to_recording
 
