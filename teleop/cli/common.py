@@ -103,6 +103,63 @@ def add_common(
         parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
 
 
+DEFAULT_JOBS = 2
+"""``--jobs`` when not given: the cores of the machine the project is measured on."""
+
+
+class _StoreGiven(argparse.Action):
+    """Store the value as ``store`` does and note the option as given (see
+    :func:`job_options_given`)."""
+
+    def __call__(
+        self,
+        parser: argparse.ArgumentParser,
+        namespace: argparse.Namespace,
+        values: object,
+        option_string: str | None = None,
+    ) -> None:
+        setattr(namespace, self.dest, values)
+        given = getattr(namespace, "_job_options_given", ())
+        namespace._job_options_given = (*given, option_string)
+
+
+def add_job_options(parser: argparse.ArgumentParser) -> None:
+    """Add ``--jobs N``, ``--backend process|ray`` and ``--ray-address ADDR``: where independent
+    jobs run (:func:`spotting.experiments.jobs.run_jobs`)."""
+    from spotting.experiments.jobs import BACKENDS
+
+    parser.add_argument(
+        "--jobs",
+        type=positive_int,
+        default=DEFAULT_JOBS,
+        action=_StoreGiven,
+        metavar="N",
+        help="worker processes (default: %(default)s, the machine's cores; 1 = in this process); "
+        "with --backend ray and no --ray-address, the CPUs of the local Ray instance",
+    )
+    parser.add_argument(
+        "--backend",
+        choices=BACKENDS,
+        default=BACKENDS[0],
+        action=_StoreGiven,
+        help="where the jobs run: this machine's process pool (default) or Ray tasks "
+        "(needs the [cluster] extra)",
+    )
+    parser.add_argument(
+        "--ray-address",
+        default=None,
+        action=_StoreGiven,
+        metavar="ADDR",
+        help="with --backend ray: a running Ray cluster (ray://HEAD:10001, HEAD:6379 or auto); "
+        "default: start a local Ray instance",
+    )
+
+
+def job_options_given(args: argparse.Namespace) -> tuple[str, ...]:
+    """The options of :func:`add_job_options` given on the command line, in their order."""
+    return tuple(getattr(args, "_job_options_given", ()))
+
+
 @contextlib.contextmanager
 def json_stdout(args: argparse.Namespace) -> Iterator[None]:
     """Run a subcommand with its ``--json`` target checked and, for ``-``, stdout kept for JSON.

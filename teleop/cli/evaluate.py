@@ -12,6 +12,8 @@ from teleop.cli.common import (
     Progress,
     UsageError,
     add_common,
+    add_job_options,
+    job_options_given,
     non_negative_int,
     positive_int,
     write_json,
@@ -27,7 +29,8 @@ DESCRIPTION = (
     "substitutions, deletions, RR; insertions, latency, spurious switches; snapshot files (meta "
     "kind 'snapshots') get static accuracy instead). Or --uc2017 CSV --protocol louo: "
     "leave-one-user-out on the real UC2017 CyberGlove II snapshots with the paper's net and with "
-    "ours, 24-way accuracy and the open-set figures."
+    "ours, 24-way accuracy and the open-set figures; its jobs (configuration x held-out user, "
+    "then k x user) run on --jobs worker processes or as Ray tasks (--backend ray)."
 )
 
 
@@ -107,6 +110,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="UC2017: also 'ours' adapted with K labelled snapshots per class of the held-out "
         "user (louo.enrolled.K; 'none' to skip; default: 1,3,5)",
     )
+    add_job_options(parser)  # the UC2017 jobs; reproduce's options
     add_common(parser, json_out=True, quiet=True)
 
 
@@ -132,6 +136,10 @@ def run(args: argparse.Namespace) -> int:
         if args.rrd is not None:
             raise UsageError("--rrd records --model/--data streams; UC2017 snapshots have none")
         return _run_uc2017(args)
+    if given := job_options_given(args):
+        raise UsageError(
+            f"{given[0]} applies to --uc2017 only (its jobs); --model/--data runs in this process"
+        )
     if args.rrd is not None and not args.rrd.parent.is_dir():
         raise UsageError(f"--rrd {args.rrd}: folder {args.rrd.parent} does not exist")
     if args.model is None or not args.data:
@@ -245,6 +253,8 @@ def _stream_name(path: Path, taken: dict) -> str:
 
 
 def _run_uc2017(args: argparse.Namespace) -> int:
+    import time
+
     from glove.datasets.uc2017 import load_uc2017
     from spotting.errors import SpottingError
     from spotting.experiments.uc2017_louo import LouoSettings, evaluate_louo
@@ -262,22 +272,42 @@ def _run_uc2017(args: argparse.Namespace) -> int:
         raise UsageError(str(exc)) from None
     data = load_uc2017(None if args.uc2017 is SHIPPED_UC2017 else args.uc2017)
     n_users = len(data.users)
-    per_config = 3 * n_users
-    bar = Progress("evaluate uc2017 louo", per_config * len(configs), quiet=args.quiet)
-    result = evaluate_louo(data, settings, progress=lambda msg: bar.update(1, msg))
-    bar.done()
+    # one progress step per job: (configuration, held-out user), then (k, held-out user)
+    steps = n_users * (len(configs) + len(args.enroll_ks))
+    bar = Progress("evaluate uc2017 louo", steps, quiet=args.quiet)
+    t0 = time.perf_counter()
+    result = evaluate_louo(
+        data,
+        settings,
+        progress=lambda msg: bar.update(1, msg),
+        jobs=args.jobs,
+        backend=args.backend,
+        ray_address=args.ray_address,
+    )
     louo = result["louo"]
     if args.enroll_ks:
         from spotting.experiments.uc2017_enrolled import evaluate_louo_enrolled
 
-        enrolled = evaluate_louo_enrolled(data, args.enroll_ks, settings)
+        enrolled = evaluate_louo_enrolled(
+            data,
+            args.enroll_ks,
+            settings,
+            progress=lambda msg: bar.update(1, msg),
+            jobs=args.jobs,
+            backend=args.backend,
+            ray_address=args.ray_address,
+        )
         louo["enrolled"] = enrolled["enrolled"]
         result["details"]["enrolled"] = enrolled["details"]  # its method: "ours adapted: ..."
         result["details"]["seconds"]["enrolled"] = enrolled["details"]["seconds"]
+    wall = time.perf_counter() - t0
+    bar.done(f"{wall:.1f} s")
     print(
         f"UC2017 leave-one-user-out, {len(data)} snapshots, "
         f"users {', '.join(str(u) for u in data.users)} "
-        "(x(t-n) := x(t): snapshots have no time axis)"
+        "(x(t-n) := x(t): snapshots have no time axis); "
+        f"wall time {wall:.1f} s with {args.jobs} job(s)"
+        + (" on Ray" if args.backend == "ray" else "")
     )
     users = [str(u) for u in data.users]
     print(

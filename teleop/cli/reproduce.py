@@ -112,28 +112,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="override a SpotterConfig field of one configuration, e.g. paper.alpha=1.0; "
         "repeatable (for sensitivity studies; the tables then no longer show the presets)",
     )
-    parser.add_argument(
-        "--jobs",
-        type=common.positive_int,
-        default=2,
-        metavar="N",
-        help="worker processes (default: 2, the machine's cores; 1 = in this process); with "
-        "--backend ray and no --ray-address, the CPUs of the local Ray instance",
-    )
-    parser.add_argument(
-        "--backend",
-        choices=("process", "ray"),
-        default="process",
-        help="where the jobs run: this machine's process pool (default) or Ray tasks "
-        "(needs the [cluster] extra)",
-    )
-    parser.add_argument(
-        "--ray-address",
-        default=None,
-        metavar="ADDR",
-        help="with --backend ray: a running Ray cluster (ray://HEAD:10001, HEAD:6379 or auto); "
-        "default: start a local Ray instance",
-    )
+    common.add_job_options(parser)
     parser.add_argument(
         "--rrd",
         type=Path,

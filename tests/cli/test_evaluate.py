@@ -142,6 +142,45 @@ def test_evaluate_uc2017_louo_writes_the_issues_json(tmp_path, capsys):
     assert "ours k=1" in out
 
 
+def test_evaluate_uc2017_louo_on_worker_processes_gives_the_serial_json(
+    tmp_path, capsys, monkeypatch
+):
+    from glove.datasets.uc2017 import ENV_PATH
+
+    csv = _uc2017_synth.write_csv(tmp_path / "sg24.csv", users=(1, 2), per_class=3)
+    opts = ["--protocol", "louo", "--paper-epochs", "300", "--ours-epochs", "40"]
+    opts += ["--ensemble", "1", "--enroll-ks", "1", "--quiet", "--json", "-"]
+    capsys.readouterr()
+    assert main(["evaluate", "--uc2017", str(csv), *opts, "--jobs", "2"]) == 0
+    captured = capsys.readouterr()
+    pooled = json.loads(captured.out)  # --json -: the JSON alone on standard output
+    assert "wall time" in captured.err and "with 2 job(s)" in captured.err
+    monkeypatch.setenv(ENV_PATH, str(csv))  # --uc2017 without CSV: the default copy, here csv
+    assert main(["evaluate", "--uc2017", *opts, "--jobs", "1"]) == 0
+    serial = json.loads(capsys.readouterr().out)
+    assert pooled["louo"] == serial["louo"] and set(pooled["louo"]["enrolled"]) == {"1"}
+    assert set(pooled["details"]["seconds"]) == {"paper", "ours", "enrolled"}
+
+
+def test_evaluate_job_options_are_checked_in_one_line(files, tmp_path, capsys):
+    _, test, model = files
+    for bad, message in [
+        (["--jobs", "0"], "argument --jobs: expected a positive integer, got '0'"),
+        (["--backend", "dask"], "argument --backend: invalid choice: 'dask'"),
+    ]:
+        with pytest.raises(SystemExit) as exc:
+            main(["evaluate", "--uc2017", str(tmp_path / "no.csv"), *bad])
+        err = capsys.readouterr().err
+        assert exc.value.code == 2 and message in err and err.count("\n") == 1
+    for opt in (["--jobs", "2"], ["--backend", "process"], ["--ray-address", "auto"]):
+        assert main(["evaluate", "--model", str(model), "--data", str(test), *opt]) == 2
+        err = capsys.readouterr().err
+        assert err == (
+            f"glove-teleop evaluate: error: {opt[0]} applies to --uc2017 only (its jobs); "
+            "--model/--data runs in this process\n"
+        )
+
+
 def test_uc2017_without_csv_reads_the_default_copy(tmp_path, monkeypatch, capsys):
     from glove.datasets.uc2017 import ENV_PATH
 
