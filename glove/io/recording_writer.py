@@ -303,7 +303,11 @@ def recover_recording(
 ) -> Recording:
     """Rebuild a recording from a writer's side folder (``rec.npz.partial`` or ``rec.npz``).
 
-    Every complete chunk is kept; reading stops at the first unreadable chunk (a warning is logged).
+    Every readable chunk is kept, in order; a damaged one (unreadable, or one whose times start
+    before the previous chunk's end) is skipped with a warning and named in
+    ``meta["recovery"]``: ``chunks_read``, ``chunks_found`` and ``skipped`` (``"<chunk>: <why>"``
+    each). The samples of a skipped chunk are lost; the recording then has a gap in ``t`` there,
+    which ``info`` reports.
 
     Args:
         path: the ``.partial`` folder, or the final path whose ``.partial`` folder to read.
@@ -335,15 +339,15 @@ def recover_recording(
     }
     state: dict[str, Any] = {"class_names": [], "dropped_bytes": 0, "dropped_records": 0}
     chunks = sorted(folder.glob("chunk-*.npz"))
-    bad = None
+    skipped: list[str] = []
     last_t = -np.inf
     for c in chunks:
         try:
             chunk, part = _read_chunk(c, last_t)
-        except RecordingError as exc:  # any damage ends recovery at this chunk
-            bad = f"{c.name}: {exc}"
-            logger.warning("%s: stopping at unreadable chunk %s", where, bad)
-            break
+        except RecordingError as exc:  # a damaged chunk loses its own samples, never the others
+            skipped.append(f"{c.name}: {exc}")
+            logger.warning("%s: skipping damaged chunk %s", where, skipped[-1])
+            continue
         for k in parts:
             v = getattr(part, k)
             if v is not None:
@@ -360,8 +364,12 @@ def recover_recording(
     except CalibrationError as exc:
         raise RecordingError(str(exc)) from None
     meta = dict(header.get("meta", {}))
-    if bad is not None:
-        meta["recovery"] = {"chunks_read": n_chunks, "chunks_found": len(chunks), "stopped_at": bad}
+    if skipped:
+        meta["recovery"] = {
+            "chunks_read": n_chunks,
+            "chunks_found": len(chunks),
+            "skipped": skipped,
+        }
 
     def cat(k: str, dtype, shape=(0,)) -> np.ndarray:
         return np.concatenate(parts[k]) if parts[k] else np.zeros(shape, dtype)

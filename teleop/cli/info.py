@@ -174,6 +174,12 @@ def format_summary(s: dict) -> str:
     ]
     if s["meta"].get("kind"):
         lines.append(f"kind       {s['meta']['kind']}")
+    recovery = s["meta"].get("recovery")
+    if recovery:
+        lines.append(
+            f"damaged    {len(recovery['skipped'])} of {recovery['chunks_found']} chunks skipped "
+            f"(their samples are lost): {'; '.join(recovery['skipped'])[:300]}"
+        )
     return "\n".join(lines)
 
 

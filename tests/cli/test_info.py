@@ -92,6 +92,19 @@ def test_interrupted_recording_is_summarised_and_recovered(tmp_path, capsys):
     assert "--recover is for an interrupted recording's .partial folder" in capsys.readouterr().err
 
 
+def test_a_damaged_chunk_is_named_and_the_chunks_after_it_recovered(tmp_path, capsys):
+    rec = simple_recording(35)
+    w = RecordingWriter(tmp_path / "r.npz", chunk_samples=10)
+    for s in rec.samples():
+        w.append(s)
+    partial = tmp_path / "r.npz.partial"
+    (partial / "chunk-000001.npz").write_bytes(b"PK\x03\x04 cut short")
+    assert main(["info", str(partial), "--recover", str(tmp_path / "r.npz")]) == 0
+    out = capsys.readouterr().out
+    assert "samples    20\n" in out and "gaps       1 " in out
+    assert "damaged    1 of 3 chunks skipped (their samples are lost): chunk-000001.npz" in out
+
+
 def test_bad_file_exits_2_with_one_line_and_leaves_it_untouched(tmp_path, capsys):
     bad = tmp_path / "bad.npz"
     bad.write_bytes(b"not a recording")

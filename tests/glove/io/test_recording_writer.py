@@ -94,15 +94,29 @@ def test_unflushed_samples_are_the_only_loss(tmp_path):
     assert len(got) == 20 and np.array_equal(got.t, rec.t[:20])
 
 
-def test_a_damaged_chunk_ends_recovery_and_is_reported_in_meta(tmp_path):
-    rec = simple_recording(30)
+def test_a_damaged_chunk_loses_only_its_own_samples_and_is_reported_in_meta(tmp_path):
+    rec = simple_recording(40)
     w = RecordingWriter(tmp_path / "r.npz", chunk_samples=10)
     _fill(w, rec)
     (w.partial / "chunk-000001.npz").write_bytes(b"garbage")
     got = recover_recording(w.partial)
-    assert len(got) == 10
-    assert got.meta["recovery"]["chunks_read"] == 1 and got.meta["recovery"]["chunks_found"] == 3
-    assert got.meta["recovery"]["stopped_at"].startswith("chunk-000001.npz")
+    keep = np.r_[0:10, 20:40]  # chunks 0, 2 and 3: the intact chunks after the damaged one too
+    assert len(got) == 30 and np.array_equal(got.t, rec.t[keep])
+    assert np.array_equal(got.angles, rec.angles[keep])
+    r = got.meta["recovery"]
+    assert r["chunks_read"] == 3 and r["chunks_found"] == 4
+    assert len(r["skipped"]) == 1 and r["skipped"][0].startswith("chunk-000001.npz")
+
+
+def test_a_chunk_that_goes_back_in_time_is_skipped_not_merged(tmp_path):
+    rec = simple_recording(30)
+    w = RecordingWriter(tmp_path / "r.npz", chunk_samples=10)
+    _fill(w, rec)
+    # chunk 2 replaced by a copy of chunk 0: valid on its own, but its times go back
+    (w.partial / "chunk-000002.npz").write_bytes((w.partial / "chunk-000000.npz").read_bytes())
+    got = recover_recording(w.partial)
+    assert np.array_equal(got.t, rec.t[:20])
+    assert "before the previous chunk's end" in got.meta["recovery"]["skipped"][0]
 
 
 def test_writer_refuses_to_clobber(tmp_path):
