@@ -9,7 +9,8 @@ Every control tick (100 Hz) :meth:`JogController.step`:
 3. integrates the target pose (translations along world axes; rotations about world axes through the
    TCP) and solves mink IK on the arm-only model (FrameTask on the TCP, a small DampingTask;
    ConfigurationLimit with a margin, VelocityLimit from the joint speeds, CollisionAvoidanceLimit of
-   the arm against the table and floor; solver daqp);
+   the arm against the table, tray and floor and, while a box is held, a second one of the held
+   box against them (:mod:`teleop.control.held_box`); solver daqp);
 4. scales the step down when it moves towards a singularity (Jacobian condition number between
    ``singularity_decelerate_cond`` and ``singularity_halt_cond``, a halt above) or towards the table
    (distance between ``collision_stop_distance_m`` and ``collision_slowdown_distance_m``);
@@ -35,6 +36,7 @@ from teleop.commands.command import Command
 from teleop.control.arbitration import CommandArbiter, is_motion_class
 from teleop.control.config import JogConfig, JogMode
 from teleop.control.fast_ik import FastIK, IKBackend
+from teleop.control.held_box import HeldBoxIK, arm_collision_limit
 from teleop.control.obstacles import BoxObstacles
 from teleop.control.safety import SafetyScaling
 from teleop.control.status import FAULTS, JogStatus, most_severe
@@ -56,6 +58,11 @@ class Motion(enum.Enum):
     JOG = "jog"
     RETURN = "return"
     LOOP = "loop"
+
+
+_HELD_MISS_M = 1e-6
+"""A tick whose IK misses its target by more than this [m] while the held box is within its IK
+limit's reach reports COLLISION (the limit holds it back) even when the miss is tolerated."""
 
 
 def _ramp(current: NDArray, desired: NDArray, max_change: float) -> NDArray:
@@ -119,18 +126,20 @@ class JogController:
             n: float(s) * cfg.joint_speed_fraction
             for n, s in zip(self.arm.joint_names, self.arm.max_speed_rps, strict=True)
         }
-        self.collision_limit = mink.CollisionAvoidanceLimit(
-            model,
-            geom_pairs=[(list(self.arm.arm_geom_ids), list(self.arm.obstacle_geom_ids))],
+        self.collision_limit = arm_collision_limit(
+            self.arm,
             # a backstop inside the slowdown zone: the slowdown stops the arm first, so the QP
             # constraint never bends the path
-            minimum_distance_from_collisions=cfg.collision_stop_distance_m / 2.0,
-            collision_detection_distance=cfg.collision_stop_distance_m,
+            minimum_distance_m=cfg.collision_stop_distance_m / 2.0,
+            detection_distance_m=cfg.collision_stop_distance_m,
         )
         # the boxes move, so the IK model cannot hold them: a slowdown on the cell's own geometry
         self.boxes = BoxObstacles(cell) if getattr(cell, "box_names", None) else None
+        # ... but the held box moves with the tool: it joins the IK while held
+        self.held_box = HeldBoxIK(self.arm, cell)
         self.obstacle_box: str | None = None
-        """The box that the last BOX (or held-box COLLISION) slowdown was about, else None."""
+        """The box that the last BOX (or held-box COLLISION) slowdown, or the held box's IK limit,
+        was about, else None."""
         self.limits = [
             mink.ConfigurationLimit(
                 model, gain=0.95, min_distance_from_limits=cfg.joint_margin_rad
@@ -333,7 +342,9 @@ class JogController:
 
     def _solve(self, p: NDArray, r: NDArray, dt_s: float) -> NDArray | None:
         """Joint velocity [rad/s] towards the TCP pose (p, r), or None when the QP fails."""
+        held = self.held_box.sync()
         if self.fast_ik is not None:
+            self.fast_ik.set_held_limit(held)
             return self.fast_ik.solve(self.q, FastIK.target(p, r), dt_s)
         target = mink.SE3.from_rotation_and_translation(mink.SO3.from_matrix(r), p)
         self.configuration.update(self.q)
@@ -345,10 +356,15 @@ class JogController:
                 dt_s,
                 solver="daqp",
                 damping=self.config.ik_damping,
-                limits=self.limits,
+                limits=self.limits if held is None else [*self.limits, held],
             )
         except mink.NoSolutionFound:
             return None
+
+    def _held_box_near(self, q: NDArray) -> bool:
+        """Whether the held box is where its IK limit acts (inside its detection distance)."""
+        d = self.held_box.detection_distance_m
+        return self.held_box.distance(q, d) < d
 
     def _halt(self, flags: set[JogStatus], why: JogStatus) -> None:
         """Stay where we are: the target becomes the reached pose (no wind-up, no jump later)."""
@@ -444,6 +460,9 @@ class JogController:
                 why = JogStatus.JOINT_BOUND
             elif safety.near_obstacle(q_new):
                 why = JogStatus.COLLISION
+            elif self._held_box_near(q_new):
+                why = JogStatus.COLLISION  # the held box's IK limit binds
+                self.obstacle_box = self.held_box.held
             else:
                 why = JogStatus.HALT_SINGULARITY
             log.info(
@@ -456,6 +475,10 @@ class JogController:
             self._finish(flags)
             return self.q.copy()
 
+        if err_p > _HELD_MISS_M and self._held_box_near(q_new):
+            # within tolerance, but the held box's IK limit holds it back: say so, as the slowdown
+            flags.add(JogStatus.COLLISION)
+            self.obstacle_box = self.held_box.held
         self.q = q_new
         self.p_target, self.r_target = p_new, r_new
         self.cond = cond_new if scale == 1.0 else self.arm.condition_number(self.q)

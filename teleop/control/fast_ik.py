@@ -3,7 +3,8 @@
 :class:`~teleop.control.controller.JogController` solves one small QP per moving tick: minimise
 ``½ Δqᵀ H Δq + cᵀ Δq`` subject to ``G Δq ≤ h`` over the 6 joint displacements, with a FrameTask on
 the TCP, a DampingTask, the Levenberg–Marquardt ``damping``, a ConfigurationLimit, a VelocityLimit
-and a CollisionAvoidanceLimit, solved by daqp. ``mink.solve_ik`` assembles it generically (task
+and a CollisionAvoidanceLimit (and, while a box is held, a second one: the held box's, see
+:mod:`teleop.control.held_box`), solved by daqp. ``mink.solve_ik`` assembles it generically (task
 and limit objects, a ``qpsolvers.Problem``, its checks and unpacking). This module assembles the
 same QP with the same floating-point operations in the same order, from the same mink objects:
 
@@ -11,8 +12,8 @@ same QP with the same floating-point operations in the same order, from the same
   ConfigurationLimit's and the VelocityLimit's matrices, the VelocityLimit's bounds per ``dt``;
 - what does is computed as mink computes it: the forward kinematics (``Configuration.update``),
   the frame error and Jacobian (mink's compiled Lie-group functions), the joint-limit bounds
-  (``mj_differentiatePos``), the collision rows (mink's own ``CollisionAvoidanceLimit``, with its
-  broadphase);
+  (``mj_differentiatePos``), the collision rows of each CollisionAvoidanceLimit (mink's own
+  computation, behind a broadphase that drops only pairs mink would skip);
 - daqp is called with the arguments ``qpsolvers`` would pass it.
 
 So ``FastIK.solve`` returns what ``mink.solve_ik`` returns, bit for bit (tests/teleop/control/
@@ -48,85 +49,15 @@ class IKBackend(enum.Enum):
     """``mink.solve_ik``: the generic build, the reference."""
 
 
-class FastIK:
-    """The controller's IK problem, assembled directly (see the module docstring).
+class _CollisionRows:
+    """One CollisionAvoidanceLimit's rows of the QP, from row ``row0``: mink's
+    ``compute_qp_inequalities`` written into preallocated arrays, behind a broadphase equivalent
+    to mink's (a pair it drops is farther than the detection distance, so mink's loop, with or
+    without its own broadphase, would skip it too), with static planes' normals precomputed."""
 
-    Args:
-        configuration: the mink configuration the controller updates.
-        frame_task: the TCP FrameTask (its target is set by :meth:`solve`).
-        damping_task: the DampingTask.
-        limits: exactly ``[ConfigurationLimit, VelocityLimit, CollisionAvoidanceLimit]``.
-        damping: the global Levenberg–Marquardt damping of ``mink.solve_ik``.
-
-    Raises:
-        TeleopError: when the tasks or limits are not the ones this fast path reproduces.
-    """
-
-    def __init__(
-        self,
-        configuration: mink.Configuration,
-        frame_task: mink.FrameTask,
-        damping_task: mink.DampingTask,
-        limits: list,
-        damping: float,
-    ) -> None:
-        if _native is None:
-            raise TeleopError("FastIK needs mink's compiled Lie-group extension (mink.lie)")
-        kinds = tuple(type(lim) for lim in limits)
-        if kinds != (mink.ConfigurationLimit, mink.VelocityLimit, mink.CollisionAvoidanceLimit):
-            raise TeleopError(
-                "FastIK: expected limits [ConfigurationLimit, VelocityLimit, "
-                f"CollisionAvoidanceLimit], got {[k.__name__ for k in kinds]}"
-            )
-        model = configuration.model
-        if model.neq > 0 or model.nq != model.nv:
-            raise TeleopError("FastIK: only a model of hinge/slide joints without equalities")
-        self.configuration = configuration
-        self.frame_task = frame_task
-        self.model = model
-        self.nv = nv = model.nv
-        self.damping = float(damping)
-        self._frame_id = configuration._resolve_frame_id(frame_task.frame_name, "site")
-        if frame_task.frame_type != "site":
-            raise TeleopError(
-                f"FastIK: the frame task must be on a site, got {frame_task.frame_type}"
-            )
-        # DampingTask: error 0, Jacobian I (gain 0, no LM term): its weighted rows never change.
-        d_err = damping_task.compute_error(configuration)
-        d_jac = damping_task.compute_jacobian(configuration)
-        self._d_w, self._d_e, self._d_mu = damping_task._weighted_residual(d_err, d_jac)
-        self._conf, self._vel, self._coll = limits
-        conf = self._conf
-        if conf.projection_matrix is None or len(conf._ball_qposadr):
-            raise TeleopError("FastIK: the ConfigurationLimit must bound hinge joints only")
-        self._conf_g = [conf.projection_matrix, -conf.projection_matrix]
-        self._vel_g = np.vstack([self._vel.projection_matrix, -self._vel.projection_matrix])
-        self._vel_h: dict[float, NDArray] = {}
-        self._dq_max = np.empty(nv)
-        self._dq_min = np.empty(nv)
-        # check_limits only logs; skip its call while every joint is inside its range
-        tol = 1e-6
-        rng = configuration._limited_range
-        self._lim_adr = configuration._limited_qposadr
-        self._lim_lo, self._lim_hi = rng[:, 0] - tol, rng[:, 1] + tol
-        # the inequality rows: configuration (2 nv), velocity (2 nv), collision pairs
-        n_c, n_v = 2 * len(conf.indices), self._vel_g.shape[0]
-        self._row_coll = n_c + n_v
-        n_pairs = self._coll.max_num_contacts
-        self._G = np.zeros((self._row_coll + n_pairs, nv))
-        self._G[:n_c] = np.vstack(self._conf_g)
-        self._G[n_c : self._row_coll] = self._vel_g
-        self._h = np.full(self._row_coll + n_pairs, np.inf)
-        self._n_c = n_c
-        self._written: list[int] = []
-        self._blower = np.full(self._h.size, -1e30)
-        self._sense = np.zeros(self._h.size, dtype=c_int)
-        self._init_broadphase()
-
-    def _init_broadphase(self) -> None:
-        """A broadphase equivalent to mink's (a pair it drops is farther than the detection
-        distance, so mink's loop would skip it too), with static planes' normals precomputed."""
-        coll, model = self._coll, self.model
+    def __init__(self, coll: mink.CollisionAvoidanceLimit, model: mujoco.MjModel, row0: int):
+        self.coll, self.model, self.row0 = coll, model, row0
+        self.written: list[int] = []
         margin = coll.collision_detection_distance
         slack = 1e-9  # keep a pair mink's own test keeps, whatever the rounding
         self._ss_idx, self._ss_g1, self._ss_g2 = coll._ss_idx, coll._ss_g1, coll._ss_g2
@@ -158,11 +89,10 @@ class FastIK:
             out.append(self._pg_idx[signed <= self._pg_bound])
         return np.concatenate(out).tolist()
 
-    def _collision_rows(self, dt: float) -> None:
-        """mink's CollisionAvoidanceLimit.compute_qp_inequalities, into the preallocated rows."""
-        coll, model, data = self._coll, self.model, self.configuration.data
-        G, h, r0 = self._G, self._h, self._row_coll
-        for i in self._written:
+    def write(self, data: mujoco.MjData, G: NDArray, h: NDArray, dt: float) -> None:
+        """mink's CollisionAvoidanceLimit.compute_qp_inequalities, into rows row0... of G, h."""
+        coll, model, r0 = self.coll, self.model, self.row0
+        for i in self.written:
             G[r0 + i] = 0.0
             h[r0 + i] = np.inf
         written = []
@@ -184,7 +114,126 @@ class FastIK:
             sign = -1.0 if dist >= 0 else 1.0
             G[r0 + idx] = sign * row
             written.append(idx)
-        self._written = written
+        self.written = written
+
+
+class FastIK:
+    """The controller's IK problem, assembled directly (see the module docstring).
+
+    Args:
+        configuration: the mink configuration the controller updates.
+        frame_task: the TCP FrameTask (its target is set by :meth:`solve`).
+        damping_task: the DampingTask.
+        limits: ``[ConfigurationLimit, VelocityLimit, CollisionAvoidanceLimit]``, optionally with
+            a second CollisionAvoidanceLimit (the held box's; :meth:`set_held_limit` sets or
+            drops it later).
+        damping: the global Levenberg–Marquardt damping of ``mink.solve_ik``.
+
+    Raises:
+        TeleopError: when the tasks or limits are not the ones this fast path reproduces.
+    """
+
+    def __init__(
+        self,
+        configuration: mink.Configuration,
+        frame_task: mink.FrameTask,
+        damping_task: mink.DampingTask,
+        limits: list,
+        damping: float,
+    ) -> None:
+        if _native is None:
+            raise TeleopError("FastIK needs mink's compiled Lie-group extension (mink.lie)")
+        kinds = tuple(type(lim) for lim in limits)
+        base = (mink.ConfigurationLimit, mink.VelocityLimit, mink.CollisionAvoidanceLimit)
+        if kinds not in (base, (*base, mink.CollisionAvoidanceLimit)):
+            raise TeleopError(
+                "FastIK: expected limits [ConfigurationLimit, VelocityLimit, "
+                "CollisionAvoidanceLimit] and optionally a second CollisionAvoidanceLimit, "
+                f"got {[k.__name__ for k in kinds]}"
+            )
+        model = configuration.model
+        if model.neq > 0 or model.nq != model.nv:
+            raise TeleopError("FastIK: only a model of hinge/slide joints without equalities")
+        self.configuration = configuration
+        self.frame_task = frame_task
+        self.model = model
+        self.nv = nv = model.nv
+        self.damping = float(damping)
+        self._frame_id = configuration._resolve_frame_id(frame_task.frame_name, "site")
+        if frame_task.frame_type != "site":
+            raise TeleopError(
+                f"FastIK: the frame task must be on a site, got {frame_task.frame_type}"
+            )
+        # DampingTask: error 0, Jacobian I (gain 0, no LM term): its weighted rows never change.
+        d_err = damping_task.compute_error(configuration)
+        d_jac = damping_task.compute_jacobian(configuration)
+        self._d_w, self._d_e, self._d_mu = damping_task._weighted_residual(d_err, d_jac)
+        self._conf, self._vel, self._coll = limits[:3]
+        conf = self._conf
+        if conf.projection_matrix is None or len(conf._ball_qposadr):
+            raise TeleopError("FastIK: the ConfigurationLimit must bound hinge joints only")
+        self._conf_g = [conf.projection_matrix, -conf.projection_matrix]
+        self._vel_g = np.vstack([self._vel.projection_matrix, -self._vel.projection_matrix])
+        self._vel_h: dict[float, NDArray] = {}
+        self._dq_max = np.empty(nv)
+        self._dq_min = np.empty(nv)
+        # check_limits only logs; skip its call while every joint is inside its range
+        tol = 1e-6
+        rng = configuration._limited_range
+        self._lim_adr = configuration._limited_qposadr
+        self._lim_lo, self._lim_hi = rng[:, 0] - tol, rng[:, 1] + tol
+        # the inequality rows: configuration (2 nv), velocity (2 nv), collision pairs (the arm's,
+        # then the held box's while one is held: mink.solve_ik stacks its limits in this order)
+        n_c, n_v = 2 * len(conf.indices), self._vel_g.shape[0]
+        self._row_coll = n_c + n_v
+        self._n_c = n_c
+        self._arm_rows = _CollisionRows(self._coll, model, self._row_coll)
+        self._held: mink.CollisionAvoidanceLimit | None = None
+        self._blocks = [self._arm_rows]
+        self._allocate()
+        if len(limits) == 4:
+            self.set_held_limit(limits[3])
+
+    def _allocate(self) -> None:
+        """The inequality arrays for the current blocks (configuration and velocity rows set)."""
+        n_c, r0 = self._n_c, self._row_coll
+        n = self._blocks[-1].row0 + self._blocks[-1].coll.max_num_contacts
+        self._G = np.zeros((n, self.nv))
+        self._G[:n_c] = np.vstack(self._conf_g)
+        self._G[n_c:r0] = self._vel_g
+        self._h = np.full(n, np.inf)
+        self._blower = np.full(n, -1e30)
+        self._sense = np.zeros(n, dtype=c_int)
+        for block in self._blocks:
+            block.written = []
+
+    @property
+    def held_limit(self) -> mink.CollisionAvoidanceLimit | None:
+        """The extra CollisionAvoidanceLimit after the arm's (the held box's), or None."""
+        return self._held
+
+    def set_held_limit(self, limit: mink.CollisionAvoidanceLimit | None) -> None:
+        """Add (or, with None, drop) a second CollisionAvoidanceLimit after the arm's: the QP
+        becomes the one ``mink.solve_ik`` builds from ``[*limits, limit]``.
+
+        Its broadphase is taken from ``limit`` as built, so rebuild the limit (and call this
+        again) whenever a geom it pairs changes size (``geom_rbound``); a change of pose
+        (``geom_pos``, ``geom_quat``) needs nothing.
+        """
+        if limit is self._held:
+            return
+        if limit is not None and type(limit) is not mink.CollisionAvoidanceLimit:
+            raise TeleopError(
+                f"FastIK: expected a CollisionAvoidanceLimit, got {type(limit).__name__}"
+            )
+        if limit is not None and limit.model is not self.model:
+            raise TeleopError("FastIK: the held limit must be on the configuration's model")
+        self._held = limit
+        self._blocks = [self._arm_rows]
+        if limit is not None:
+            r0 = self._row_coll + self._coll.max_num_contacts
+            self._blocks.append(_CollisionRows(limit, self.model, r0))
+        self._allocate()
 
     def _velocity_bounds(self, dt: float) -> NDArray:
         h = self._vel_h.get(dt)
@@ -243,7 +292,8 @@ class FastIK:
         h[: n_c // 2] = conf.gain * self._dq_max[conf.indices]
         h[n_c // 2 : n_c] = conf.gain * self._dq_min[conf.indices]
         h[n_c : self._row_coll] = self._velocity_bounds(dt)
-        self._collision_rows(dt)
+        for block in self._blocks:
+            block.write(data, self._G, h, dt)
         # daqp as qpsolvers.solvers.daqp_.daqp_solve_problem calls it
         x, _obj, exitflag, _info = daqp.solve(
             H, c, self._G, h, self._blower, self._sense, primal_start=None

@@ -2,12 +2,14 @@
 
 The IK model (``models/arm_scene.xml``) knows only the static cell (floor, table, tray), so mink's
 CollisionAvoidanceLimit and :meth:`~teleop.control.safety.SafetyScaling.collision` cannot see the
-boxes, which move. :class:`BoxObstacles` measures, on a scratch copy of the cell's MuJoCo data
-with the arm at a candidate joint vector, the signed distance from every moving arm geom to every
-box that is not held, and from the held box (carried rigidly with the tool) to the static cell and
-the other boxes. Like the table slowdown, motion that closes such a distance is scaled down
-linearly from :data:`BOX_SLOWDOWN_DISTANCE_M` to a stop at :data:`BOX_STOP_DISTANCE_M`: the cup
-stops 0.5 mm above a box, within the suction's 4 mm grip gap, instead of pushing it into the table.
+boxes, which move (only the held box joins the IK, as a backstop behind this slowdown:
+:mod:`teleop.control.held_box`). :class:`BoxObstacles` measures, on a scratch copy of the cell's
+MuJoCo data with the arm at a candidate joint vector, the signed distance from every moving arm
+geom to every box that is not held, and from the held box (carried rigidly with the tool) to the
+static cell and the other boxes. Like the table slowdown, motion that closes such a distance is
+scaled down linearly from :data:`BOX_SLOWDOWN_DISTANCE_M` to a stop at :data:`BOX_STOP_DISTANCE_M`:
+the cup stops 0.5 mm above a box, within the suction's 4 mm grip gap, instead of pushing it into
+the table.
 """
 
 from __future__ import annotations

@@ -4,6 +4,10 @@
 (floor, table, tray) but no boxes, so a mink ``Configuration`` built on it has exactly the six arm
 joints as variables. ``models/cell.xml`` (the simulation, :mod:`teleop.sim.cell`) includes the same
 arm and obstacle files, so forward kinematics agree between the two models to the last bit.
+
+:class:`ArmModel` adds one geom to the tool body of the IK model only: :data:`HELD_BOX_GEOM`, a
+box that stands for the held box while one is held (:mod:`teleop.control.held_box` sizes and poses
+it; it is not in the simulation, and the tool's explicit inertial keeps the masses unchanged).
 """
 
 from __future__ import annotations
@@ -23,6 +27,7 @@ __all__ = [
     "ARM_MOVING_GEOMS",
     "ArmModel",
     "CUP_GEOM",
+    "HELD_BOX_GEOM",
     "MODELS_DIR",
     "OBSTACLE_GEOMS",
     "TCP_SITE",
@@ -41,6 +46,9 @@ ARM_ACTUATORS = ("a1", "a2", "a3", "a4", "a5", "a6")
 TCP_SITE = "tcp"
 TOOL_BODY = "tool"
 CUP_GEOM = "suction_cup"
+HELD_BOX_GEOM = "held_box_proxy"
+"""The IK model's stand-in for the held box: a box geom on the tool body, added by
+:class:`ArmModel` (not in the MJCF files, so not in the simulation)."""
 HOME_KEY = "home"
 SPEED_NUMERIC = "irb140_max_joint_speed"
 
@@ -86,6 +94,43 @@ def load_model(name: str | Path) -> mujoco.MjModel:
         raise ModelError(f"MJCF file {path} does not compile: {exc}") from None
 
 
+def _resolve(name: str | Path) -> Path:
+    path = Path(name)
+    return path if path.is_absolute() or path.exists() else MODELS_DIR / path
+
+
+def load_model_with_held_box(name: str | Path) -> mujoco.MjModel:
+    """:func:`load_model`, with the :data:`HELD_BOX_GEOM` box added to the tool body.
+
+    The box starts 1 mm in half-size at the tool origin (``geom_sameframe`` cleared, so that the
+    kinematics read the pose written into ``geom_pos``/``geom_quat`` later); it is invisible
+    (group 3, transparent) and massless, and collides like an arm geom (contype 2, conaffinity 1),
+    so mink pairs it with the cell's obstacles (contype 1, conaffinity 3).
+
+    Raises:
+        ModelError: as :func:`load_model`, or the model has no tool body.
+    """
+    load_model(name)  # the same checks and messages
+    spec = mujoco.MjSpec.from_file(str(_resolve(name)))
+    tool = spec.body(TOOL_BODY)
+    if tool is None:
+        raise ModelError(f"MJCF file {name}: no body named {TOOL_BODY!r} for the held box")
+    geom = tool.add_geom()
+    geom.name = HELD_BOX_GEOM
+    geom.type = mujoco.mjtGeom.mjGEOM_BOX
+    geom.size = [0.001, 0.001, 0.001]
+    geom.contype, geom.conaffinity, geom.group = 2, 1, 3
+    geom.rgba = [0.0, 0.0, 0.0, 0.0]
+    geom.mass = 0.0
+    model = spec.compile()
+    # its pose is set at run time: MuJoCo must not take it for the tool's frame (as it marks a geom
+    # compiled at its body's origin, skipping geom_pos and geom_quat in the kinematics)
+    model.geom_sameframe[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, HELD_BOX_GEOM)] = (
+        mujoco.mjtSameFrame.mjSAMEFRAME_NONE
+    )
+    return model
+
+
 def require_names(model: mujoco.MjModel, kind: mujoco.mjtObj, names, where: str) -> list[int]:
     """Ids of ``names`` of object type ``kind``; ModelError naming the first missing one."""
     ids = []
@@ -103,10 +148,15 @@ class ArmModel:
 
     Args:
         path: MJCF file; default ``models/arm_scene.xml``.
+        held_box: add the :data:`HELD_BOX_GEOM` stand-in to the tool body (default); without it
+            the controller keeps a held box out of the IK.
     """
 
-    def __init__(self, path: str | Path = "arm_scene.xml") -> None:
-        self.model = load_model(path)
+    def __init__(self, path: str | Path = "arm_scene.xml", *, held_box: bool = True) -> None:
+        self.model_without_held_box = load_model(path)
+        """The MJCF as written: the geom ids the arm's collision rows are ordered by (the
+        stand-in shifts the ids of the geoms after the tool by one)."""
+        self.model = load_model_with_held_box(path) if held_box else self.model_without_held_box
         where = f"arm model {path}"
         if self.model.nq != len(ARM_JOINTS) or self.model.nv != len(ARM_JOINTS):
             raise ModelError(
@@ -121,6 +171,12 @@ class ArmModel:
         self.obstacle_geom_ids = require_names(
             self.model, mujoco.mjtObj.mjOBJ_GEOM, OBSTACLE_GEOMS, where
         )
+        self.held_box_geom_id: int | None = (
+            require_names(self.model, mujoco.mjtObj.mjOBJ_GEOM, [HELD_BOX_GEOM], where)[0]
+            if held_box
+            else None
+        )
+        """The id of :data:`HELD_BOX_GEOM` in :attr:`model`, or None without it."""
         key = require_names(self.model, mujoco.mjtObj.mjOBJ_KEY, [HOME_KEY], where)[0]
         self.home_q: NDArray[np.float64] = self.model.key_qpos[key].copy()
         self.q_lower = self.model.jnt_range[self.joint_ids, 0].copy()
