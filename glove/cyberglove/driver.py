@@ -45,6 +45,14 @@ from glove.layout import SAMPLE_PERIOD_S
 from glove.sample import GloveSample
 from glove.source import GloveSource
 
+try:  # pyserial's POSIX port drains with termios, whose error is not an OSError
+    from termios import error as _TermiosError
+except ImportError:  # pragma: no cover - Windows
+    _TermiosError = OSError  # type: ignore[misc,assignment]
+
+_PORT_GONE = (serial.SerialException, OSError, _TermiosError)
+"""What writing to or closing a port whose device has gone raises (a pulled cable: EIO)."""
+
 logger = logging.getLogger(__name__)
 
 _ERROR_HELP = {
@@ -160,7 +168,7 @@ class CyberGloveII(GloveSource):
         try:
             self._ser.write(data)
             self._ser.flush()
-        except (serial.SerialException, OSError) as exc:
+        except _PORT_GONE as exc:
             raise SerialGloveError(
                 f"serial port {self.port!r}: write failed ({exc}); cable pulled?"
             ) from None
@@ -170,7 +178,7 @@ class CyberGloveII(GloveSource):
         time.sleep(min(0.02, self.timeout_s))
         try:
             self._ser.reset_input_buffer()
-        except (serial.SerialException, OSError) as exc:
+        except _PORT_GONE as exc:
             raise SerialGloveError(f"serial port {self.port!r}: {exc}") from None
         self._write(period_command(self.period_s) + status_command(True) + POLL)
         deadline = time.monotonic() + self.timeout_s
@@ -213,7 +221,7 @@ class CyberGloveII(GloveSource):
                 if data:
                     return data
             data = self._ser.read(self._ser.in_waiting or 0)  # last look before giving up
-        except (serial.SerialException, OSError) as exc:
+        except _PORT_GONE as exc:
             raise SerialGloveError(
                 f"serial port {self.port!r} lost while waiting for {waiting_for} ({exc}); cable "
                 "pulled?"
@@ -292,11 +300,11 @@ class CyberGloveII(GloveSource):
             if ser.is_open:
                 ser.write(STOP)
                 ser.flush()
-        except (serial.SerialException, OSError):
+        except _PORT_GONE:
             pass  # the port is gone already; nothing left to stop
         try:
             ser.close()
-        except (serial.SerialException, OSError):
+        except _PORT_GONE:
             pass
         self._ser = None
 

@@ -138,6 +138,25 @@ def test_cable_pulled_mid_stream_is_a_serial_error(raw):
     glove.close()  # closing a source whose port vanished is fine
 
 
+def test_a_port_whose_drain_fails_with_a_termios_error_still_closes_and_a_write_is_a_serial_error(
+    raw,
+):
+    """A pulled cable can make pyserial's drain raise ``termios.error`` (EIO), which is not an
+    OSError: closing must still succeed, and a write must still be a SerialGloveError."""
+    import termios
+
+    def eio(*_args):
+        raise termios.error(5, "Input/output error")
+
+    with CyberGloveEmulator(raw) as emu:
+        glove = CyberGloveII(emu.port, timeout_s=T)
+        glove._ser.flush = eio
+        with pytest.raises(SerialGloveError, match=r"write failed .*cable pulled\?"):
+            glove._write(b"?")
+        glove.close()
+        assert glove._ser is None
+
+
 def test_glove_unplugged_mid_stream_raises_eg(raw):
     with (
         CyberGloveEmulator(raw, unplug_after=25) as emu,
