@@ -45,18 +45,32 @@ HELD_RECORDS = 60
 
 @dataclass(frozen=True)
 class FaultCase:
-    """One serial fault: the emulator's option that makes it, and the status it must end with."""
+    """One serial fault: the emulator's option that makes it, and the status it must end with.
+
+    ``also``: another status that is as right (a pulled cable is seen either as the silence, by
+    the watchdog, or as the driver's hang-up error, whichever comes first).
+    """
 
     name: str
     option: str
     emulator_kwargs: dict
     status: str
+    also: str | None = None
+
+    @property
+    def statuses(self) -> tuple[str, ...]:
+        """Every status the case may end with."""
+        return (self.status,) if self.also is None else (self.status, self.also)
 
 
 FAULTS: tuple[FaultCase, ...] = (
     FaultCase("mute", "silent_after", {"silent_after": HELD_RECORDS}, "GLOVE_TIMEOUT"),
     FaultCase(
-        "cable pulled", "pull_cable_after", {"pull_cable_after": HELD_RECORDS}, "GLOVE_TIMEOUT"
+        "cable pulled",
+        "pull_cable_after",
+        {"pull_cable_after": HELD_RECORDS},
+        "GLOVE_TIMEOUT",
+        also="GLOVE_LOST",
     ),
     FaultCase("eg", "unplug_after", {"unplug_after": HELD_RECORDS}, "GLOVE_LOST"),
     FaultCase("e?", "errors", {"errors": {HELD_RECORDS: b"e?"}}, "GLOVE_LOST"),

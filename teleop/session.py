@@ -19,6 +19,7 @@ from __future__ import annotations
 import enum
 import logging
 import math
+import sys
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -51,6 +52,16 @@ COMMAND_TIMEOUT_S = 0.025
 after the last sample trips the fault stop at the first control tick that starts at or after it,
 at most 30 ms after the sample on the 10 ms tick grid (glove samples fall on a 5 ms grid). The
 price: one lost record (a 30 ms gap) may trip it too."""
+
+WATCHDOG_GRACE_S = 0.005
+"""A live session's last wait for the glove before the watchdog stops the arm: the reader thread
+may hold a sample that arrived on time but that it had no CPU to queue yet (the GIL, a loaded
+machine). It delays a real fault stop by at most this much wall time; the stop's place on the
+session clock (the trip tick) does not move."""
+
+LIVE_SWITCH_INTERVAL_S = 0.001
+"""Python's thread switch interval during a live session (the default is 5 ms): the glove's reader
+thread gets the GIL within about this long of its record arriving, even while the loop ticks."""
 
 log = logging.getLogger(__name__)
 
@@ -476,7 +487,14 @@ class _Run:
 
     # -- a live source: the wall clock paces the ticks between samples -----------------------------
     def live(self) -> None:
-        feed = GloveFeed(self.session.source)
+        old_interval = sys.getswitchinterval()
+        sys.setswitchinterval(min(old_interval, LIVE_SWITCH_INTERVAL_S))
+        try:
+            self._live_loop(GloveFeed(self.session.source))
+        finally:
+            sys.setswitchinterval(old_interval)
+
+    def _live_loop(self, feed: GloveFeed) -> None:
         loop = self.loop
         while True:
             if self.wall_last is None:
@@ -490,14 +508,16 @@ class _Run:
                 if self.duration_s is not None and loop.s >= self.duration_s - TIME_EPS_S:
                     self.ended_by = EndReason.DURATION
                     return
-                if loop.s >= self.trip_tick_s() - TIME_EPS_S:
+                if loop.s < self.trip_tick_s() - TIME_EPS_S:
+                    loop.tick()
+                    continue
+                item = feed.get(WATCHDOG_GRACE_S)  # a last chance for a starved reader thread
+                if item is None:
                     self.timed_out(None, wall_s=time.monotonic())
                     err = feed.pending_error(0.0)
                     if err is not None:
                         self.error = f"{self.error}; then the glove reported: {err}"
                     return
-                loop.tick()
-                continue
             value = item.value
             if value is FeedEnd.END:
                 self.finish()
@@ -513,8 +533,9 @@ class _Run:
                 self.ended_by = EndReason.DURATION
                 loop.run_until(self.duration_s)
                 return
-            if self.n and self.trip_tick_s() < s - TIME_EPS_S and loop.s < self.trip_tick_s():
-                # the sample clock says a gap, though the wall clock did not notice (a backlog)
+            if self.n and self.trip_tick_s() < s - TIME_EPS_S:
+                # the sample clock says a gap, though the wall clock did not notice (a backlog,
+                # or a sample taken in the grace that came too late on its own clock)
                 self.timed_out(s, wall_s=item.wall_s)
                 return
             self.wall_last = item.wall_s

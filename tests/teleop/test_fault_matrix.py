@@ -19,10 +19,11 @@ SETTLED_WITHIN_S = 0.150  # within 0.2 mm of rest, as the watchdog tests define 
 def test_a_serial_fault_during_a_held_jog_halts_within_the_targets(case: FaultCase):
     out = run_fault(case)
     r = out.result
-    assert r.ended_by == {"GLOVE_TIMEOUT": "glove_timeout", "GLOVE_LOST": "glove_lost"}[case.status]
+    status = r.statuses_seen[-1]  # latched to the end
+    assert status in case.statuses, (status, case.statuses)
+    assert r.ended_by == {"GLOVE_TIMEOUT": "glove_timeout", "GLOVE_LOST": "glove_lost"}[status]
     assert r.error, "the result names the fault"
-    assert case.status in r.statuses_seen and r.status_ticks[case.status] >= 1
-    assert r.statuses_seen[-1] == case.status  # latched to the end
+    assert r.status_ticks[status] >= 1
     assert r.command_samples == {"Y+": 60}, "the jog was held up to the fault"
     h = out.halt
     assert set(h) >= {"last_sample_s", "fault_s", "stop_s", "settle_s", "travel_m"}

@@ -136,6 +136,88 @@ def test_a_silent_live_glove_trips_the_watchdog_on_the_wall_clock():
     _assert_halt_within_targets(result)
 
 
+class _ScriptedFeed:
+    """A stand-in for GloveFeed on a fake wall clock: every sample arrives on time (15 ms apart)
+    except sample ``late_index``, which the reader thread could queue only ``late_s`` after it was
+    due (a starved thread); ``get`` advances the clock as a real wait would."""
+
+    def __init__(self, clock, times, late_index, late_s):
+        from teleop.glove_feed import FeedEnd, FeedItem
+
+        self.clock, self.FeedItem, self.end = clock, FeedItem, FeedEnd.END
+        t0 = clock.now
+        arrive = [t0 + t for t in times]
+        arrive[late_index:] = [a + late_s for a in arrive[late_index:]]
+        self.items = [
+            (a, GloveSample(t, np.zeros(N_SENSORS), True))
+            for a, t in zip(arrive, times, strict=True)
+        ]
+        self.items.append((arrive[-1] + 0.001, self.end))
+        self.waits: list[float | None] = []
+
+    def get(self, timeout_s):
+        self.waits.append(timeout_s)
+        at, value = self.items[0]
+        if timeout_s is not None and at > self.clock.now + max(0.0, timeout_s):
+            self.clock.now += max(0.0, timeout_s)
+            return None
+        self.clock.now = max(self.clock.now, at)
+        self.items.pop(0)
+        return self.FeedItem(self.clock.now, value)
+
+    def pending_error(self, wait_s=0.0):
+        return None
+
+
+@pytest.mark.parametrize(
+    ("late_s", "ends_by"),
+    [(0.012, "end"), (0.040, "glove_timeout")],
+    ids=["12 ms late: taken in the grace", "40 ms late: the watchdog stops"],
+)
+def test_the_watchdog_gives_a_starved_reader_a_grace_before_it_stops(monkeypatch, late_s, ends_by):
+    """A sample due 15 ms after the last whose reader thread is 12 ms late arrives 27 ms after it:
+    past the trip point (the tick at 30 ms, due at 25-35 ms), within the 5 ms grace, so the session
+    goes on; 40 ms late is a real silence."""
+    import teleop.session as session_mod
+
+    class Clock:
+        now = 1000.0
+
+    clock = Clock()
+    times = _held(40)
+    feeds = []
+
+    def fake_feed(source):
+        feeds.append(_ScriptedFeed(clock, times, late_index=20, late_s=late_s))
+        return feeds[-1]
+
+    monkeypatch.setattr(session_mod, "GloveFeed", fake_feed)
+    monkeypatch.setattr(session_mod.time, "monotonic", lambda: clock.now)
+    result = _session(Samples([]), live=True).run()
+    assert result.ended_by == ends_by, result.error
+    assert session_mod.WATCHDOG_GRACE_S in feeds[0].waits  # the grace was asked for
+    if ends_by == "end":
+        assert result.samples == len(times) and "GLOVE_TIMEOUT" not in result.statuses_seen
+    else:
+        assert result.samples == 20 and result.statuses_seen[-1] == "GLOVE_TIMEOUT"
+
+
+def test_a_live_session_shortens_the_thread_switch_interval_and_restores_it():
+    import sys
+
+    before = sys.getswitchinterval()
+    seen = []
+
+    class Watch(Samples):
+        def _next_sample(self):
+            seen.append(sys.getswitchinterval())
+            return super()._next_sample()
+
+    _session(Watch(_held(5)), live=True).run()
+    assert seen and max(seen) <= 0.001 + 1e-12
+    assert sys.getswitchinterval() == before
+
+
 def test_an_exception_in_a_stage_propagates_after_the_stop_with_the_result_kept():
     class Broken(Jog):
         n = 0
