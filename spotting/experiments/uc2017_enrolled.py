@@ -29,10 +29,13 @@ from glove.datasets.uc2017 import UC2017Data, load_uc2017
 from spotting.blas_threads import blas_threads
 from spotting.errors import TrainingDataError
 from spotting.experiments.jobs import check_jobs, run_jobs
-from spotting.experiments.uc2017_louo import LouoSettings, Progress, per_user_standardise
+from spotting.experiments.uc2017_louo import (
+    LouoSettings,
+    Progress,
+    ours_ensemble,
+    per_user_standardise,
+)
 from spotting.features import Scaler
-from spotting.mlp import MLP
-from spotting.training.trainers import IRpropPlus
 
 log = logging.getLogger(__name__)
 
@@ -51,19 +54,6 @@ def enrollment_rows(
             return None
         picks.append(rng.choice(of_c, size=k, replace=False))
     return np.sort(np.concatenate(picks))
-
-
-def _ensemble(x_tr, t_tr, x_te, s: LouoSettings, seed: Sequence[int]) -> np.ndarray:
-    """The ``ours`` ensemble of uc2017_louo: averaged outputs of ``s.ensemble`` nets."""
-    y = np.zeros((x_te.shape[0], t_tr.shape[1]))
-    for e in range(s.ensemble):
-        rng = np.random.default_rng([*seed, e])
-        net = MLP(t_tr.shape[1], rng, n_hidden=s.hidden)
-        xa = np.concatenate([x_tr, x_tr + s.noise * rng.standard_normal(x_tr.shape)])
-        ta = np.concatenate([t_tr, t_tr])
-        IRpropPlus(s.ours_epochs, weight_decay=s.weight_decay).fit(net, xa, ta, rng)
-        y += net.forward(x_te)
-    return y / s.ensemble
 
 
 @dataclass(frozen=True)
@@ -116,7 +106,7 @@ def enrolled_job(
         tr = np.concatenate([train, np.repeat(enr, reps)])
         scaler = Scaler.fit(feats[tr])
         t_tr = (gesture[tr][:, None] == classes[None, :]).astype(np.float64)
-        y = _ensemble(
+        y = ours_ensemble(
             scaler.transform(feats[tr]),
             t_tr,
             scaler.transform(feats[test]),

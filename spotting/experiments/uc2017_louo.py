@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import logging
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
 
 import numpy as np
@@ -128,14 +128,22 @@ def _outputs(
             net_, x_tr, t_tr, np.random.default_rng(s.seed)
         )
         return net_.forward(x_te)
-    y = np.zeros((x_te.shape[0], k))
+    return ours_ensemble(x_tr, t_tr, x_te, s, (s.seed, net))
+
+
+def ours_ensemble(
+    x_tr: np.ndarray, t_tr: np.ndarray, x_te: np.ndarray, s: LouoSettings, seed: Sequence[int]
+) -> np.ndarray:
+    """The ``ours`` ensemble: the outputs on ``x_te`` of ``s.ensemble`` iRprop+ nets (weight decay,
+    the patterns plus a noisy copy), averaged; member e is seeded ``[*seed, e]``."""
+    y = np.zeros((x_te.shape[0], t_tr.shape[1]))
     for e in range(s.ensemble):
-        rng = np.random.default_rng([s.seed, net, e])
-        net_ = MLP(k, rng, n_hidden=s.hidden)
+        rng = np.random.default_rng([*seed, e])
+        net = MLP(t_tr.shape[1], rng, n_hidden=s.hidden)
         xa = np.concatenate([x_tr, x_tr + s.noise * rng.standard_normal(x_tr.shape)])
         ta = np.concatenate([t_tr, t_tr])
-        IRpropPlus(s.ours_epochs, weight_decay=s.weight_decay).fit(net_, xa, ta, rng)
-        y += net_.forward(x_te)
+        IRpropPlus(s.ours_epochs, weight_decay=s.weight_decay).fit(net, xa, ta, rng)
+        y += net.forward(x_te)
     y /= s.ensemble
     return y
 
