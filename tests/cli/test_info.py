@@ -76,13 +76,17 @@ def test_csv_gives_the_same_summary_as_npz(tmp_path, capsys):
     assert a == b
 
 
-def test_interrupted_recording_is_summarised_and_recovered(tmp_path, capsys):
-    rec = simple_recording(35)
+def _interrupted(tmp_path):
+    """The .partial folder of a writer that "died" after 35 samples: 3 chunks of 10 flushed, 5
+    samples lost."""
     w = RecordingWriter(tmp_path / "r.npz", chunk_samples=10)
-    for s in rec.samples():
+    for s in simple_recording(35).samples():
         w.append(s)
-    # process "dies" here: 30 samples flushed, 5 lost
-    partial = tmp_path / "r.npz.partial"
+    return tmp_path / "r.npz.partial"
+
+
+def test_interrupted_recording_is_summarised_and_recovered(tmp_path, capsys):
+    partial = _interrupted(tmp_path)
     assert main(["info", str(partial), "--recover", str(tmp_path / "r.npz")]) == 0
     out = capsys.readouterr().out
     assert "(recovered from an interrupted recording)" in out and "samples    30\n" in out
@@ -93,11 +97,7 @@ def test_interrupted_recording_is_summarised_and_recovered(tmp_path, capsys):
 
 
 def test_a_damaged_chunk_is_named_and_the_chunks_after_it_recovered(tmp_path, capsys):
-    rec = simple_recording(35)
-    w = RecordingWriter(tmp_path / "r.npz", chunk_samples=10)
-    for s in rec.samples():
-        w.append(s)
-    partial = tmp_path / "r.npz.partial"
+    partial = _interrupted(tmp_path)
     (partial / "chunk-000001.npz").write_bytes(b"PK\x03\x04 cut short")
     assert main(["info", str(partial), "--recover", str(tmp_path / "r.npz")]) == 0
     out = capsys.readouterr().out
