@@ -2,11 +2,11 @@
 
 With the BoxObstacles slowdown removed (``controller.boxes = None``), a held box jogged down onto
 the table at 0.10 m/s is stopped by the IK constraint alone. Stated tolerance: one control tick of
-travel at the commanded speed (0.9 mm): the limit sees a pair only inside its detection distance
+travel at the commanded speed (0.99 mm): the limit sees a pair only inside its detection distance
 (0.5 mm), and mink bounds the approach by ``gain · (d − d_min) / dt`` per step, so the tick that
 enters the detection zone may still carry the box up to one tick's travel past the minimum
 distance; from then on the QP forbids any approach. Without the held box in the IK the same jog
-presses it ~11 mm into the table.
+presses it ~10.6 mm into the table (printed with pytest -s).
 """
 
 from __future__ import annotations
@@ -68,6 +68,11 @@ def test_a_held_box_jogged_onto_the_table_is_stopped_by_the_ik_constraint():
     lim = ctrl.held_box.limit
     assert lim is not None and lim.minimum_distance_from_collisions == HELD_BOX_MIN_DISTANCE_M
     tol = ctrl.commanded_speed_mps * DT_S  # one tick of travel, see the module docstring
+    print(  # the figures of docs/safety.md (pytest -s)
+        f"\nheld box lowest above the table: {ik_d.min() * 1e3:.2f} mm in the IK model, "
+        f"{cell_d.min() * 1e3:.2f} mm in the cell "
+        f"(bound {(HELD_BOX_MIN_DISTANCE_M - tol) * 1e3:.2f} mm)"
+    )
     assert ik_d.min() >= HELD_BOX_MIN_DISTANCE_M - tol
     assert cell_d.min() >= HELD_BOX_MIN_DISTANCE_M - tol - 0.0005  # + the servos' and weld's give
     assert ik_d[-1] < 0.001  # it did come down to the table ...
@@ -78,6 +83,7 @@ def test_a_held_box_jogged_onto_the_table_is_stopped_by_the_ik_constraint():
 
 def test_without_the_held_box_in_the_ik_the_same_jog_presses_it_into_the_table():
     _, _, cell_d, _, _ = _lower_held_box(ArmModel(held_box=False))
+    print(f"\nwithout the held box in the IK: {-cell_d.min() * 1e3:.1f} mm into the table")
     assert cell_d.min() < -0.005
 
 
