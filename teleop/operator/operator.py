@@ -74,6 +74,10 @@ class OperatorConfig:
             (``None``: 0.1 s hold-to-jog; 0.7 s latched, where the motion goes on until STOP is
             spotted at the end of the hand's transition to G1).
         tap_min_hold_s, tap_max_hold_s: bounds of a tap's hold [s].
+        spotter_latency_s: how long after the hand arrives at a gesture the person has learnt the
+            robot reacts [s] (the spotter's minimum active time and stillness window, known from
+            the demonstrations that trained it): a tap is held at least this plus 0.05 s, and its
+            motion is expected to last that much less than the hold. 0: nothing known.
         one_shot_hold_s: how long a one-shot gesture (VACUUM, SAVE_POSE) is held once it worked.
         stop_hold_s: the shortest hold of G1 between two gestures.
         settle_speed_mps, settle_rps: the arm counts as still below these.
@@ -98,6 +102,7 @@ class OperatorConfig:
     tap_threshold_m: float = 0.03
     tap_extra_s: float | None = None
     tap_min_hold_s: float = 0.12
+    spotter_latency_s: float = 0.0
     tap_max_hold_s: float = 0.8
     one_shot_hold_s: float = 0.3
     stop_hold_s: float = 0.3
@@ -121,9 +126,12 @@ class OperatorConfig:
                 f"OperatorConfig.reaction_s: expected 0 <= lo <= hi <= 2 s, got {self.reaction_s!r}"
             )
         object.__setattr__(self, "reaction_s", (lo, hi))
+        lat = self.spotter_latency_s
+        if isinstance(lat, bool) or not isinstance(lat, (int, float)) or not 0.0 <= lat <= 2.0:
+            raise TeleopError(f"OperatorConfig.spotter_latency_s: expected 0 to 2 s, got {lat!r}")
         for f in dataclasses.fields(self):
             v = getattr(self, f.name)
-            if f.name in ("reaction_s", "lead_s", "tap_extra_s"):
+            if f.name in ("reaction_s", "lead_s", "tap_extra_s", "spotter_latency_s"):
                 continue
             if (
                 isinstance(v, bool)
@@ -198,9 +206,17 @@ class SimulatedOperator(GloveSource):
         self.start_pos_m, self.start_quat_wxyz = np.array(p0), np.array(q0)
         self.lead_s = cfg.lead_s if cfg.lead_s is not None else (0.35 if mode == "hold" else 0.8)
         self.tap_extra_s = (
-            cfg.tap_extra_s if cfg.tap_extra_s is not None else (0.1 if mode == "hold" else 0.7)
+            cfg.tap_extra_s
+            if cfg.tap_extra_s is not None
+            else (0.1 if mode == "hold" else 0.7) - cfg.spotter_latency_s
         )
+        self.tap_min_hold_s = max(cfg.tap_min_hold_s, cfg.spotter_latency_s + 0.05)
         self.intents: list[tuple[float, Command]] = []
+        self.intent_kinds: list[str] = []
+        """Why each intent of :attr:`intents` was made: ``jog``, ``tap``, ``stop``, ``one-shot``,
+        ``follow`` (RETURN / LOOP), ``correction`` (the STOP that begins a correction), ``end``."""
+        self.task_end_s: float | None = None
+        """Session time [s] at which the last goal was done (or the task given up)."""
         self.events: list[Event] = []
         self.corrections = 0
         self.saved_poses: list[NDArray[np.float64]] = []
@@ -255,9 +271,10 @@ class SimulatedOperator(GloveSource):
             )
         return next(((g, b) for g, b in cells if b == button), cells[0])
 
-    def _show(self, cmd: Command) -> float:
+    def _show(self, cmd: Command, kind: str | None = None) -> float:
         g, b = self._gesture_for(cmd)
         self.intents.append((self._now, cmd))
+        self.intent_kinds.append(kind or ("stop" if cmd is Command.STOP else "jog"))
         self._last_show_s = self._now
         return self.glove.show(g, b)
 
@@ -343,9 +360,9 @@ class SimulatedOperator(GloveSource):
                 self._settled_s = self._now
                 return
 
-    def _stop(self) -> _Steps:
+    def _stop(self, kind: str = "stop") -> _Steps:
         if self.glove.shown[0] != self._gesture_for(Command.STOP)[0]:
-            self._show(Command.STOP)
+            self._show(Command.STOP, kind)
         yield from self._settle()
 
     # -- the task -------------------------------------------------------------------------------
@@ -363,11 +380,13 @@ class SimulatedOperator(GloveSource):
         except _GiveUp as exc:
             self.gave_up = str(exc)
             self._note("give-up", str(exc))
+        self.task_end_s = self._now
         self._watch = False
         if self.glove.shown[0] is not None:
             self._show(Command.STOP)
             yield from self._wait(max(cfg.stop_hold_s, self.glove.transition_end_s - self._now))
         self.intents.append((self._now, Command.NONE))
+        self.intent_kinds.append("end")
         self.glove.show(None, False)
         yield from self._wait(cfg.lead_out_s)
 
@@ -381,7 +400,7 @@ class SimulatedOperator(GloveSource):
         while True:
             try:
                 if stop_first:
-                    yield from self._stop()
+                    yield from self._stop("correction")
                 if goal.kind is GoalKind.MOVE:
                     assert target is not None
                     yield from self._move(goal, target)
@@ -427,7 +446,7 @@ class SimulatedOperator(GloveSource):
             # a rotation tap: hold about as long as the jog's speed needs to turn the error away
             hold = abs(err[a]) / cfg.angular_speed_rps - 0.1
             yield from self._tap_hold(
-                cmd, min(2 * cfg.tap_max_hold_s, max(cfg.tap_min_hold_s, hold))
+                cmd, min(2 * cfg.tap_max_hold_s, max(self.tap_min_hold_s, hold))
             )
         raise _GiveUp("the tool's orientation could not be restored")
 
@@ -507,7 +526,9 @@ class SimulatedOperator(GloveSource):
         cfg = self.config
         hold = float(
             np.clip(
-                self._tap_duration(err_m) - self.tap_extra_s, cfg.tap_min_hold_s, cfg.tap_max_hold_s
+                self._tap_duration(err_m) - self.tap_extra_s,
+                self.tap_min_hold_s,
+                cfg.tap_max_hold_s,
             )
         )
         p0 = float(self._seen_pos(subject)[axis])
@@ -521,7 +542,7 @@ class SimulatedOperator(GloveSource):
 
     def _tap_hold(self, cmd: Command, hold_s: float) -> _Steps:
         """Show ``cmd``'s gesture, hold it ``hold_s`` once the hand is there, STOP, settle."""
-        self._show(cmd)
+        self._show(cmd, "tap")
         while self.glove.in_transition:
             yield from self._step()
         yield from self._wait(hold_s)
@@ -559,7 +580,7 @@ class SimulatedOperator(GloveSource):
             if cmd is Command.VACUUM_OFF and attached is None:
                 break
             t_show = self._now
-            trans = self._show(cmd)
+            trans = self._show(cmd, "one-shot")
             yield from self._await_command(cmd, t_show, trans)
             t_seen = self._now
             if cmd is Command.SAVE_POSE:
@@ -605,7 +626,7 @@ class SimulatedOperator(GloveSource):
         """Hold ``cmd`` until the arm was seen at every pose of ``poses`` in order, then STOP."""
         cfg = self.config
         t_show = self._now
-        trans = self._show(cmd)
+        trans = self._show(cmd, "follow")
         yield from self._await_command(cmd, t_show, trans)
         k = 0
         t0 = self._now
