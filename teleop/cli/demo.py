@@ -46,6 +46,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="hold-to-jog (default) or latched",
     )
     parser.add_argument(
+        "--config",
+        choices=("ours", "paper"),
+        default="ours",
+        help="the spotter: ours (default) or the paper's, as Test 2 of reproduce trains them "
+        "(the closed-loop baseline)",
+    )
+    parser.add_argument(
+        "--speed",
+        type=float,
+        metavar="M_PER_S",
+        help="jog speed [m/s] (default 0.10 hold-to-jog, 0.05 latched; limit: JogConfig's)",
+    )
+    parser.add_argument(
         "--enroll",
         type=common.positive_int,
         metavar="K",
@@ -68,6 +81,24 @@ def _say(args: argparse.Namespace, text: str) -> None:
         print(text, file=sys.stderr, flush=True)
 
 
+def _closed_loop_line(doc: dict) -> str:
+    eff = doc["efficiency"]
+    lat = doc["latency_ms"]["intent_to_command"]["p50"]
+    return (
+        f"  false commands: {doc['false_commands']} ({doc['false_commands_per_hour']:.0f}/h), "
+        f"of which motion {doc['false_motion_commands']} "
+        f"({doc['false_motion_commands_per_hour']:.0f}/h), unintended motion "
+        f"{doc['unintended_motion_m'] * 1e3:.0f} mm; task {_s(doc['task_time_s'])} against the "
+        f"oracle's {_s(doc['oracle_time_s'])} (efficiency {'n/a' if eff is None else f'{eff:.2f}'})"
+        f" at {doc['jog_speed_mps']:.2f} m/s; intent to command p50 "
+        f"{'n/a' if lat is None else f'{lat:.0f} ms'}"
+    )
+
+
+def _s(v: float | None) -> str:
+    return "n/a" if v is None else f"{v:.1f} s"
+
+
 def run(args: argparse.Namespace) -> int:
     live.prepare_offscreen(args)  # before mujoco is imported
     viewer = live.viewer_target(args)  # a window without a display fails before any work
@@ -87,7 +118,9 @@ def run(args: argparse.Namespace) -> int:
     cache = out / "spotter.npz"
     if args.enroll is None:
         _say(args, f"demo: training the spotter of user {args.user} (seed {args.seed}) ...")
-        spotter, trained, train_s = train_demo_spotter(user, args.seed, cache=cache)
+        spotter, trained, train_s = train_demo_spotter(
+            user, args.seed, cache=cache, config=args.config
+        )
         how = f"trained in {train_s:.1f} s" if trained else f"loaded from {cache}"
     else:
         pop = args.population if args.population is not None else out / "population.npz"
@@ -117,11 +150,13 @@ def run(args: argparse.Namespace) -> int:
         progress=tick,
         viewer=viewer,
         extras_for=lambda cell: live.Extras(args, cell),
+        jog_speed_mps=args.speed,
     )
     progress.done()
     wall = time.perf_counter() - wall0
     doc = result.to_dict()
     doc["spotter_trained"] = trained
+    doc["config"] = args.config if args.enroll is None else "enrolled"
     doc["enroll_k"] = args.enroll
     doc["training_s"] = train_s
     doc["wall_s"] = wall
@@ -140,6 +175,7 @@ def run(args: argparse.Namespace) -> int:
         f"  gestures: {result.score.intended} intended, {result.score.reported} reported; "
         f"substitutions {result.score.substitutions}, insertions {result.score.insertions}, "
         f"deletions {result.score.deletions}; corrections {result.corrections}",
+        _closed_loop_line(doc),
         f"  {result.sim_s:.1f} s simulated, real-time factor {doc['realtime_factor']:.1f}, "
         f"wall {wall:.1f} s (training {train_s:.1f} s)",
         f"  wrote {out / 'summary.json'}, {cache}; open the recording with: rerun {rrd}",

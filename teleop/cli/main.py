@@ -26,6 +26,7 @@ DISTRIBUTION = "glove-teleop"
 
 SUBCOMMANDS = (
     "demo",
+    "campaign",
     "simulate",
     "info",
     "record",

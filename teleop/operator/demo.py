@@ -3,8 +3,10 @@ performs a task through the whole pipeline (glove → spotter → Table I → jo
 
 Seeds: the synthetic users are the population of seed :data:`POPULATION_SEED` (user N is the same
 person whatever ``seed``); ``seed`` draws the demonstrations, the spotter's training and the
-session's glove. The spotter is the ``ours`` configuration (:meth:`SpotterConfig.ours`), trained on
-20 demonstrations of each of the ten gestures of Table I; or, with :func:`enroll_demo_spotter`, the
+session's glove. The spotter is the configuration ``ours`` of the paper's Test 2 (ten gestures,
+n = 3: :func:`spotting.experiments.paper_tests.spotter_config`, the same spotter ``reproduce``
+measures offline) or, as the closed-loop baseline, the paper's own (``paper``), trained on 20
+demonstrations of each of the ten gestures of Table I; or, with :func:`enroll_demo_spotter`, the
 population spotter (:mod:`spotting.training.population`) enrolled from ``k`` demonstrations of each.
 """
 
@@ -23,6 +25,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from glove.io.recording import Recording
+from glove.layout import SAMPLE_PERIOD_S
 from glove.sim.handshapes import PAPER_GESTURES
 from glove.sim.scripts import training_demonstrations
 from glove.sim.simulated import population, simulate_session
@@ -31,7 +34,8 @@ from spotting.config import SpotterConfig
 from spotting.errors import SpottingError
 from spotting.spotter import Spotter
 from spotting.training.pipeline import train_spotter
-from teleop.commands import CommandMap
+from teleop.commands import Command, CommandMap
+from teleop.operator.closed_loop import ClosedLoopFigures, closed_loop_figures
 from teleop.operator.operator import OperatorConfig, SimulatedOperator
 from teleop.operator.tasks import Task
 from teleop.operator.truth import SpottingScore, score_spotting
@@ -41,6 +45,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from teleop.recording.sinks import ViewerTarget
 
 __all__ = [
+    "DEMO_CONFIGS",
     "JOG_SPEED_MPS",
     "LATCHED_JOG_SPEED_MPS",
     "PLACEMENT_TOLERANCE_M",
@@ -60,19 +65,44 @@ TRAIN_REPS = 20
 """Demonstrations per gesture (the paper's)."""
 PLACEMENT_TOLERANCE_M = 0.02
 """Success: the box's centre within this of the tray's centre, horizontally."""
-JOG_SPEED_MPS = 0.05
-"""The demo jogs at half the controller's default speed: a short tap (a command lasting ~0.3 s, the
-least the spotter's filter and the hand's transitions allow) then moves ~2 cm instead of ~4 cm, fine
-enough to place a box within 2 cm."""
-LATCHED_JOG_SPEED_MPS = 0.025
+JOG_SPEED_MPS = 0.10
+"""The demo jogs at the controller's default speed (:class:`~teleop.control.JogConfig`)."""
+LATCHED_JOG_SPEED_MPS = 0.05
 """Latched jogging goes on until STOP is spotted, ~0.7 s after the hand starts its move to G1 (its
-transition and the filter): at 0.025 m/s the shortest step is ~2 cm, as in hold-to-jog."""
+transition and the filter): at 0.05 m/s the shortest step is ~3.5 cm."""
+DEMO_CONFIGS = ("ours", "paper")
+"""The spotter configurations of the demo: ``ours`` and the paper's, as Test 2 trains them."""
 _REST_TOLERANCE_M = 0.005  # the box's bottom within this of the tray floor: it rests on it
+
+
+def spotter_latency_s(spotter: Spotter) -> float:
+    """How long after the hand arrives at a gesture ``spotter`` reports it at the earliest [s]:
+    the stillness window and the minimum-active filter, one sample period each sample. The demo's
+    operator knows it: the person made the demonstrations that trained the spotter."""
+    c = spotter.config
+    samples = c.stillness_window + c.min_active_k - 1
+    return float(max(samples, 0) * SAMPLE_PERIOD_S)
 
 
 def demo_user(user_id: int) -> SyntheticUser:
     """Synthetic user ``user_id`` (>= 1) of the demo's population."""
     return population([user_id], seed=POPULATION_SEED)[0]
+
+
+def demo_spotter_config(name: str, seed: int) -> SpotterConfig:
+    """The spotter configuration ``name`` (:data:`DEMO_CONFIGS`) of the demo, seeded.
+
+    It is the configuration of the paper's Test 2 (G1-G10, n = 3) that ``reproduce`` runs, so the
+    demo's closed loop and the offline tables measure the same spotter.
+    """
+    from spotting.experiments.paper_tests import TESTS, spotter_config
+
+    if name not in DEMO_CONFIGS:
+        raise SpottingError(
+            f"unknown demo spotter configuration {name!r}; "
+            f"expected one of {', '.join(DEMO_CONFIGS)}"
+        )
+    return spotter_config(TESTS[2], name, seed=seed)
 
 
 def _key(seed: int, user: SyntheticUser, config: SpotterConfig) -> str:
@@ -92,14 +122,17 @@ def train_demo_spotter(
     *,
     cache: Path | None = None,
     progress: Callable[[str, int, int, float], None] | None = None,
+    config: str = "ours",
 ) -> tuple[Spotter, bool, float]:
-    """The user's ``ours`` spotter, from ``cache`` when it holds the one for (seed, user, config).
+    """The user's spotter of configuration ``config`` (:data:`DEMO_CONFIGS`), from ``cache`` when
+    it holds the one for (seed, user, configuration).
 
     Returns:
         (spotter, whether it was trained now, training wall time [s]).
     """
-    config = SpotterConfig.ours(seed=seed)
-    key = _key(seed, user, config)
+    name = config
+    cfg = demo_spotter_config(name, seed)
+    key = _key(seed, user, cfg)
     if cache is not None and cache.is_file():
         try:
             cached = Spotter.load(cache)
@@ -113,9 +146,14 @@ def train_demo_spotter(
     rng = np.random.default_rng([seed, user.user_id, 1])
     script = training_demonstrations(PAPER_GESTURES, reps=TRAIN_REPS, rng=rng)
     demos = simulate_session(script, user, seed=int(rng.integers(2**31)))
-    spotter, _summary = train_spotter([demos], config, progress=progress)
+    spotter, _summary = train_spotter([demos], cfg, progress=progress)
     spotter.meta["demo_key"] = key
-    spotter.meta["demo"] = {"seed": seed, "user": user.user_id, "train_reps": TRAIN_REPS}
+    spotter.meta["demo"] = {
+        "seed": seed,
+        "user": user.user_id,
+        "train_reps": TRAIN_REPS,
+        "config": name,
+    }
     if cache is not None:
         spotter.save(cache)
     return spotter, True, time.perf_counter() - t0
@@ -170,6 +208,7 @@ class DemoResult:
     goals_done: list[str]
     gave_up: str | None
     score: SpottingScore
+    closed_loop: ClosedLoopFigures
     corrections: int
     reaction_s: float
     sim_s: float
@@ -194,6 +233,7 @@ class DemoResult:
             "goals_done": list(self.goals_done),
             "gave_up": self.gave_up,
             **self.score.to_dict(),
+            **self.closed_loop.to_dict(),
             "corrections": self.corrections,
             "reaction_s": self.reaction_s,
             "sim_s": self.sim_s,
@@ -214,10 +254,15 @@ def run_demo(
     progress: Callable[[float], None] | None = None,
     viewer: ViewerTarget | None = None,
     extras_for: Callable[[Any], Any] | None = None,
+    jog_speed_mps: float | None = None,
+    oracle: bool = True,
 ) -> DemoResult:
     """Run the simulated operator through ``task`` on a fresh cell; write ``rrd`` if given.
 
     Args:
+        jog_speed_mps: the controller's jog speed (default :data:`JOG_SPEED_MPS` hold-to-jog,
+            :data:`LATCHED_JOG_SPEED_MPS` latched).
+        oracle: compute the task's oracle time (:mod:`teleop.operator.oracle`) for the efficiency.
         progress: called with the session time [s] every simulated second.
         viewer: live Rerun viewers to stream to as well (``--spawn``, ``--connect``).
         extras_for: ``extras_for(cell)`` gives a context manager whose value has ``active`` and
@@ -230,10 +275,15 @@ def run_demo(
 
     cmap = CommandMap.paper()
     cell = Cell()
-    speed = JOG_SPEED_MPS if mode == "hold" else LATCHED_JOG_SPEED_MPS
-    controller = JogController(cell, JogConfig(mode=JogMode(mode), linear_speed_mps=speed))
+    speed = jog_speed_mps
+    if speed is None:
+        speed = JOG_SPEED_MPS if mode == "hold" else LATCHED_JOG_SPEED_MPS
+    jog_config = JogConfig(mode=JogMode(mode), linear_speed_mps=speed)
+    controller = JogController(cell, jog_config)
     if operator_config is None:
-        operator_config = OperatorConfig(jog_speed_mps=speed)
+        operator_config = OperatorConfig(
+            jog_speed_mps=speed, spotter_latency_s=spotter_latency_s(spotter)
+        )
     glove_seed = int(np.random.SeedSequence([seed, user.user_id, 2]).generate_state(1)[0])
     operator = SimulatedOperator(
         task, user, cell, cmap, seed=glove_seed, mode=mode, config=operator_config
@@ -246,7 +296,11 @@ def run_demo(
 
     extras_cm = extras_for(cell) if extras_for is not None else contextlib.nullcontext()
     with Recorder(rrd, viewer=viewer) as rec, extras_cm as extras:
-        listeners: list[Callable[[TickState], None]] = [operator.listen]
+        commands: list[Command] = []
+        listeners: list[Callable[[TickState], None]] = [
+            operator.listen,
+            lambda state: commands.append(state.command),
+        ]
         if extras is not None and extras.active:
             listeners.append(lambda state: extras.after_tick())
         session = Session(
@@ -271,6 +325,26 @@ def run_demo(
         on_tray = bool(result.attached is None and abs(pos[2] - half - tray[2]) < _REST_TOLERANCE_M)
         box_m = pos.tolist()
         success = success and on_tray and err < PLACEMENT_TOLERANCE_M
+    oracle_s = None
+    if oracle:
+        from teleop.operator.oracle import oracle_time
+
+        oracle_s = oracle_time(task, jog_config=jog_config).time_s
+    figures = closed_loop_figures(
+        truth,
+        score,
+        result.spots,
+        cmap,
+        intents=operator.intents,
+        intent_kinds=operator.intent_kinds,
+        tick_t_s=result.tick_t_s,
+        tick_command=commands,
+        tcp_pos_m=result.tcp_pos_m,
+        session_s=result.sim_s,
+        task_time_s=operator.task_end_s if success else None,
+        oracle_time_s=oracle_s,
+        jog_speed_mps=speed,
+    )
     return DemoResult(
         task=task.name,
         seed=seed,
@@ -282,6 +356,7 @@ def run_demo(
         goals_done=list(operator.goals_done),
         gave_up=operator.gave_up,
         score=score,
+        closed_loop=figures,
         corrections=operator.corrections,
         reaction_s=operator.reaction_s,
         sim_s=result.sim_s,

@@ -24,6 +24,18 @@ SUMMARY_KEYS = {
     "wall_s",
     "seed",
     "user",
+    # the closed-loop figures (issue 16)
+    "false_commands",
+    "false_commands_per_hour",
+    "false_motion_commands",
+    "false_motion_commands_per_hour",
+    "unintended_motion_m",
+    "task_time_s",
+    "oracle_time_s",
+    "efficiency",
+    "jog_speed_mps",
+    "latency_ms",
+    "config",
 }
 
 
@@ -58,7 +70,8 @@ def test_demo_is_a_subcommand_with_help(capsys):
         main(["demo", "--help"])
     assert exc.value.code == 0
     text = capsys.readouterr().out
-    for option in ("--out", "--seed", "--user", "--task", "--mode", "--json", "--quiet"):
+    options = ("--out", "--seed", "--user", "--task", "--mode", "--config", "--speed", "--json")
+    for option in options:
         assert option in text
 
 
@@ -69,6 +82,7 @@ def test_demo_is_a_subcommand_with_help(capsys):
         ["--seed", "-1"],
         ["--user", "0"],
         ["--mode", "fast"],
+        ["--config", "best"],
     ],
 )
 def test_bad_options_exit_2_with_one_line(argv, capsys):
