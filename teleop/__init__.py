@@ -1,18 +1,42 @@
 """The teleoperation stage: commands, the MuJoCo cell, jogging, the session, recording, the CLI.
 
-The command names are imported at once; the names that need mujoco, mink or rerun (the cell, the
-jogging controller, the recorder, the script runner) are imported on first use, so ``import teleop``
-and the command line's ``--help`` stay fast.
+Every name is imported on first use (PEP 562), so ``import teleop`` and the command line's
+``--help`` stay fast: the cell, the jogging controller, the recorder and the script runner need
+mujoco, mink or rerun, and even the command map needs the glove stage.
 """
 
 from importlib import import_module
+from typing import TYPE_CHECKING, Any
 
-from teleop.commands.command import Command
-from teleop.commands.command_map import CommandMap
-from teleop.commands.script import ScriptEntry, format_command_script, parse_command_script
-from teleop.errors import CommandError, ControlError, ModelError, TeleopError
+if TYPE_CHECKING:
+    from teleop.commands.command import Command
+    from teleop.commands.command_map import CommandMap
+    from teleop.commands.script import ScriptEntry, format_command_script, parse_command_script
+    from teleop.control.config import JogConfig, JogMode
+    from teleop.control.controller import JogController
+    from teleop.control.loop import ControlLoop, TickState
+    from teleop.control.script_runner import JogRun, run_script
+    from teleop.control.status import JogStatus
+    from teleop.control.trajectory import Trajectory
+    from teleop.errors import CommandError, ControlError, ModelError, TeleopError
+    from teleop.recording.errors import RecorderError
+    from teleop.recording.reader import read_rrd
+    from teleop.recording.recorder import Recorder
+    from teleop.session import Session, SessionConfig, SessionError, SessionResult
+    from teleop.sim.arm_model import ArmModel
+    from teleop.sim.cell import Cell
+    from teleop.sim.suction import SuctionConfig, SuctionResult
 
-_LAZY = {
+_LAZY: dict[str, str] = {
+    "Command": "teleop.commands.command",
+    "CommandMap": "teleop.commands.command_map",
+    "ScriptEntry": "teleop.commands.script",
+    "format_command_script": "teleop.commands.script",
+    "parse_command_script": "teleop.commands.script",
+    "CommandError": "teleop.errors",
+    "ControlError": "teleop.errors",
+    "ModelError": "teleop.errors",
+    "TeleopError": "teleop.errors",
     "ArmModel": "teleop.sim.arm_model",
     "Cell": "teleop.sim.cell",
     "ControlLoop": "teleop.control.loop",
@@ -34,14 +58,20 @@ _LAZY = {
     "SuctionResult": "teleop.sim.suction",
     "Trajectory": "teleop.control.trajectory",
 }
+"""The submodule that defines each public name, imported on first use (PEP 562): importing the
+package imports none of them, so the command line builds its parser without the heavy ones."""
 
 
-def __getattr__(name: str):
-    if name in _LAZY:
-        value = getattr(import_module(_LAZY[name]), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module 'teleop' has no attribute {name!r}")
+def __getattr__(name: str) -> Any:
+    if name not in _LAZY:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(import_module(_LAZY[name]), name)
+    globals()[name] = value  # once imported, a plain attribute
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_LAZY})
 
 
 __all__ = [
@@ -54,5 +84,24 @@ __all__ = [
     "TeleopError",
     "format_command_script",
     "parse_command_script",
-    *_LAZY,
+    "ArmModel",
+    "Cell",
+    "ControlLoop",
+    "JogConfig",
+    "JogController",
+    "JogMode",
+    "JogStatus",
+    "TickState",
+    "JogRun",
+    "run_script",
+    "Recorder",
+    "RecorderError",
+    "read_rrd",
+    "Session",
+    "SessionConfig",
+    "SessionError",
+    "SessionResult",
+    "SuctionConfig",
+    "SuctionResult",
+    "Trajectory",
 ]
