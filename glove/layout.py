@@ -12,6 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from glove.constants import SAMPLE_PERIOD_S as SAMPLE_PERIOD_S
+
 
 @dataclass(frozen=True)
 class Channel:
@@ -73,9 +75,6 @@ RANGE_LO_DEG: np.ndarray = np.array([c.lo_deg for c in CHANNELS], dtype=np.float
 RANGE_HI_DEG: np.ndarray = np.array([c.hi_deg for c in CHANNELS], dtype=np.float64)
 RANGE_LO_DEG.setflags(write=False)
 RANGE_HI_DEG.setflags(write=False)
-
-SAMPLE_PERIOD_S: float = 0.015
-"""The CyberGlove II record period used throughout the paper: one record every 15 ms."""
 
 
 def channel_index(name: str) -> int:

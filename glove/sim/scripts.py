@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from glove.constants import SCRIPT_NAMES as SCRIPT_NAMES
 from glove.errors import GloveValueError
 from glove.sim.handshapes import PAPER_GESTURES, TEST4_GESTURES
 
@@ -184,17 +185,6 @@ def scripted(steps: Iterable[tuple[str | None, bool, float]], name: str = "scrip
             ) from None
         out.append(Step(g, button, hold))
     return Script(name, tuple(out))
-
-
-SCRIPT_NAMES: tuple[str, ...] = (
-    "paper-test",
-    "training",
-    "training30",
-    "test4",
-    "random",
-    "random30",
-)
-"""Names accepted by :func:`script_by_name`."""
 
 
 def script_by_name(

@@ -12,9 +12,7 @@ from collections.abc import Callable, Iterable, Iterator
 from typing import Any, TypeVar
 
 from spotting.errors import SpottingError
-
-BACKENDS = ("process", "ray")
-"""Where the jobs run: the process pool of this machine (default) or Ray tasks."""
+from spotting.experiment_settings import BACKENDS as BACKENDS
 
 R = TypeVar("R")
 

@@ -22,12 +22,13 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Sequence
-from dataclasses import dataclass
 from typing import Any
 
 from spotting.config import BackpropMode, NonGestures, SpotterConfig
 from spotting.errors import SpottingError
-from spotting.experiments.paper_values import PAPER_TESTS, PaperTest
+from spotting.experiment_settings import CONFIG_NAMES as CONFIG_NAMES
+from spotting.experiment_settings import TESTS as TESTS
+from spotting.experiment_settings import TestSpec as TestSpec
 
 OURS_OVERRIDES: dict[str, Any] = {
     "nongestures": NonGestures.RANDOM,
@@ -74,10 +75,6 @@ per-pattern updates of eqs. 7–9 (``paper_online``), the reading that lands Tes
 band where the mean-gradient ``paper_batch`` underfits it (docs/spotting.md, "Reproducing the
 paper", has both tables)."""
 
-CONFIG_NAMES = ("paper", "paper_online", "paper_batch", "ours")
-"""The spotter configurations a test can run: ``paper`` (the preset, i.e. :data:`PAPER_READING`),
-both readings of the paper's backprop, and ``ours``."""
-
 PAPER_MODES: dict[str, BackpropMode] = {
     "paper_online": BackpropMode.ONLINE,
     "paper_batch": BackpropMode.BATCH,
@@ -89,38 +86,6 @@ def run_name(name: str) -> str:
     """The configuration that is actually trained for ``name``: ``paper`` is an alias of
     :data:`PAPER_READING` (trained once when both are asked for)."""
     return PAPER_READING if name == "paper" else name
-
-
-@dataclass(frozen=True)
-class TestSpec:
-    """One of the paper's tests.
-
-    Attributes:
-        number: 1–4.
-        gesture_set: ``"paper"`` (G1–G10) or ``"test4"`` (G1–G30).
-        n_lag: the feature lag n of x(t−n).
-        paper_nongestures: the ``nongestures`` setting of the ``paper`` configuration.
-        description: one line for the tables.
-    """
-
-    number: int
-    gesture_set: str
-    n_lag: int
-    paper_nongestures: NonGestures
-    description: str
-
-    @property
-    def paper(self) -> PaperTest:
-        """What the paper reports for this test."""
-        return PAPER_TESTS[self.number]
-
-
-TESTS: dict[int, TestSpec] = {
-    1: TestSpec(1, "paper", 1, NonGestures.NONE, "10 gestures, n=1"),
-    2: TestSpec(2, "paper", 3, NonGestures.NONE, "10 gestures, n=3"),
-    3: TestSpec(3, "paper", 3, NonGestures.MANUAL, "10 gestures, n=3, manual non-gestures"),
-    4: TestSpec(4, "test4", 3, NonGestures.NONE, "30 gestures, n=3"),
-}
 
 
 def gestures_of(gesture_set: str) -> tuple[str, ...]:

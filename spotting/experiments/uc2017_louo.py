@@ -34,7 +34,8 @@ import numpy as np
 
 from glove.datasets.uc2017 import GESTURE_CLASSES, NON_GESTURE_CLASSES, UC2017Data
 from spotting.blas_threads import blas_threads
-from spotting.errors import SpottingError, TrainingDataError
+from spotting.errors import TrainingDataError
+from spotting.experiment_settings import LouoSettings as LouoSettings
 from spotting.experiments.jobs import check_jobs, run_jobs
 from spotting.features import Scaler
 from spotting.mlp import MLP
@@ -44,46 +45,6 @@ log = logging.getLogger(__name__)
 
 Progress = Callable[[str], None]
 """``progress(message)``, called once per finished job (one configuration, one held-out user)."""
-
-
-@dataclass(frozen=True)
-class LouoSettings:
-    """Settings of :func:`evaluate_louo`.
-
-    Attributes:
-        paper_epochs: backprop epochs of the paper's nets (10 000).
-        ours_epochs: iRprop+ epochs of each of our nets.
-        ensemble: nets per ensemble in ``ours``.
-        noise: std of the Gaussian input noise added to the augmented copy (scaled units).
-        weight_decay: iRprop+ weight decay of ``ours``.
-        hidden: hidden units (44, the paper's).
-        accept_threshold: net 1's accept threshold (open set).
-        reject_threshold: net 2's veto threshold (open set).
-        seed: seed of every initialisation and of the noise.
-        configs: which configurations to run (``"paper"``, ``"ours"``).
-    """
-
-    paper_epochs: int = 10_000
-    ours_epochs: int = 300
-    ensemble: int = 3
-    noise: float = 0.3
-    weight_decay: float = 1e-4
-    hidden: int = 44
-    accept_threshold: float = 0.5
-    reject_threshold: float = 0.5
-    seed: int = 0
-    configs: tuple[str, ...] = ("paper", "ours")
-
-    def __post_init__(self) -> None:
-        for name in ("paper_epochs", "ours_epochs", "ensemble", "hidden"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-                raise SpottingError(f"LouoSettings.{name} must be a positive integer, got {v!r}")
-        bad = [c for c in self.configs if c not in ("paper", "ours")]
-        if bad or not self.configs:
-            raise SpottingError(
-                f"LouoSettings.configs: expected 'paper' and/or 'ours', got {list(self.configs)!r}"
-            )
 
 
 def per_user_standardise(raw: np.ndarray, user: np.ndarray) -> np.ndarray:

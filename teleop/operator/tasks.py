@@ -30,6 +30,7 @@ from numpy.typing import NDArray
 
 from teleop.commands.command import Command
 from teleop.errors import TeleopError
+from teleop.operator.task_names import TASK_NAMES
 
 __all__ = ["TASKS", "TASK_NAMES", "Goal", "GoalKind", "Scene", "Task", "task_by_name"]
 
@@ -210,11 +211,11 @@ POSES = Task(
 )
 
 TASKS: dict[str, Task] = {
-    "pick-place": PICK_PLACE,
-    "poses": POSES,
-    "all": Task("all", (PICK_PLACE + POSES).goals, "box_medium", True),
+    t.name: t
+    for t in (PICK_PLACE, POSES, Task("all", (PICK_PLACE + POSES).goals, "box_medium", True))
 }
-TASK_NAMES: tuple[str, ...] = tuple(TASKS)
+if tuple(TASKS) != TASK_NAMES:  # pragma: no cover - the names are kept in a light module
+    raise TeleopError(f"TASKS {tuple(TASKS)} and TASK_NAMES {TASK_NAMES} disagree")
 
 
 def task_by_name(name: str) -> Task:
