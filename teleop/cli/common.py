@@ -126,7 +126,7 @@ class _StoreGiven(argparse.Action):
 def add_job_options(parser: argparse.ArgumentParser) -> None:
     """Add ``--jobs N``, ``--backend process|ray`` and ``--ray-address ADDR``: where independent
     jobs run (:func:`spotting.experiments.jobs.run_jobs`)."""
-    from spotting.experiments.jobs import BACKENDS
+    from spotting.experiment_settings import BACKENDS
 
     parser.add_argument(
         "--jobs",

@@ -25,7 +25,7 @@ DESCRIPTION = (
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    from teleop.operator.tasks import TASK_NAMES
+    from teleop.operator.task_names import TASK_NAMES
 
     parser.add_argument(
         "--out", type=Path, default=Path("out"), metavar="DIR", help="output folder (default out/)"

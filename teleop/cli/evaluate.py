@@ -41,7 +41,7 @@ Told apart by identity: argparse leaves a ``const`` that is not a string as it i
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    from spotting.experiments.uc2017_louo import LouoSettings
+    from spotting.experiment_settings import LouoSettings
 
     louo = LouoSettings()
     parser.add_argument(

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import importlib.metadata
 import logging
 import sys
 from collections.abc import Sequence
@@ -66,6 +65,8 @@ class _Version(argparse.Action):
         values: object,
         option_string: str | None = None,
     ) -> NoReturn:
+        import importlib.metadata  # 25 ms: only when asked for
+
         try:
             version = importlib.metadata.version(DISTRIBUTION)
         except importlib.metadata.PackageNotFoundError:

@@ -42,7 +42,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="JSON",
         help="per-user calibration (default: the default)",
     )
-    from glove.layout import SAMPLE_PERIOD_S
+    from glove.constants import SAMPLE_PERIOD_S
 
     parser.add_argument(
         "--user",

@@ -26,7 +26,7 @@ DESCRIPTION = (
 
 
 def _tests(text: str) -> tuple[int, ...]:
-    from spotting.experiments import TESTS
+    from spotting.experiment_settings import TESTS
 
     valid = ",".join(str(t) for t in TESTS)
     try:
@@ -41,7 +41,7 @@ def _tests(text: str) -> tuple[int, ...]:
 
 
 def _configs(text: str) -> tuple[str, ...]:
-    from spotting.experiments import CONFIG_NAMES
+    from spotting.experiment_settings import CONFIG_NAMES
 
     out = tuple(x.strip() for x in text.split(",") if x.strip())
     if not out or any(c not in CONFIG_NAMES for c in out):
@@ -52,7 +52,7 @@ def _configs(text: str) -> tuple[str, ...]:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    from spotting.experiments import CONFIG_NAMES, TESTS, ExperimentSettings
+    from spotting.experiment_settings import CONFIG_NAMES, TESTS, ExperimentSettings
 
     settings = ExperimentSettings()
     parser.add_argument(

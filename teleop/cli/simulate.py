@@ -35,7 +35,7 @@ def _user_ids(text: str) -> list[int]:
 
 
 def add_arguments(parser) -> None:
-    from glove.sim.scripts import SCRIPT_NAMES
+    from glove.constants import SCRIPT_NAMES
 
     parser.add_argument(
         "--out",

@@ -23,7 +23,7 @@ DESCRIPTION = (
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     from spotting.config import NONGESTURE_MODES, TRAINERS
-    from spotting.experiments import CONFIG_NAMES
+    from spotting.experiment_settings import CONFIG_NAMES
 
     parser.add_argument(
         "--data",
