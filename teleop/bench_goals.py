@@ -2,9 +2,9 @@
 
 :func:`measure_goals` returns the JSON keys the performance issue asks for: ``spot_latency_us``,
 ``spot_throughput_sps``, ``train_s`` (:mod:`teleop.bench_training`), ``realtime_factor``,
-``reproduce_wall_s``, ``demo`` and ``machine``. Every figure is a :class:`Goal` dict ``{value,
-target, better, passed, note}``; ``value`` is ``None`` when the figure was not measured
-(``--quick``, or no ``demo`` subcommand), and the note says why. :func:`missed` lists the
+``reproduce_wall_s``, ``demo``, ``cli_help_s`` and ``machine``. Every figure is a :class:`Goal`
+dict ``{value, target, better, passed, note}``; ``value`` is ``None`` when the figure was not
+measured (``--quick``, or no ``demo`` subcommand), and the note says why. :func:`missed` lists the
 figures that miss their target.
 """
 
@@ -242,6 +242,30 @@ def demo_run(quick: bool) -> dict[str, Goal]:
     }
 
 
+CLI_HELP_RUNS = 5
+"""Runs of ``python -m teleop.cli --help`` whose median is ``cli_help_s`` (with ``--quick`` too:
+the whole figure costs about a second)."""
+
+
+def cli_help() -> Goal:
+    """``glove-teleop --help`` in a fresh interpreter: the wall time of building every
+    subcommand's parser (which must import none of mujoco, mink, rerun, numpy or the experiments),
+    median of :data:`CLI_HELP_RUNS` runs."""
+    cmd = [sys.executable, "-m", "teleop.cli", "--help"]
+    secs = []
+    for _ in range(CLI_HELP_RUNS):
+        t0 = time.perf_counter()
+        subprocess.run(cmd, check=True, capture_output=True)
+        secs.append(time.perf_counter() - t0)
+    return goal(
+        statistics.median(secs),
+        0.3,
+        Better.LOWER,
+        f"`python -m teleop.cli --help` in a subprocess (interpreter start included), median of "
+        f"{CLI_HELP_RUNS}; load {_load():.2f}",
+    )
+
+
 def machine() -> dict[str, Any]:
     """The machine and the versions that produced the figures."""
     import importlib.metadata as md
@@ -299,6 +323,8 @@ def measure_goals(
     out["reproduce_wall_s"] = reproduce_wall(quick, reproduce_s)
     say("demo")
     out["demo"] = demo_run(quick)
+    say("cli --help")
+    out["cli_help_s"] = cli_help()
     return out
 
 

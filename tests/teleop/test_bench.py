@@ -93,6 +93,12 @@ def test_cli_json_has_the_goal_keys_and_exits_1_on_a_missed_goal(monkeypatch, tm
     assert main(["bench", "--quick", "--json", str(out)]) == 1
 
 
+def test_cli_help_figure_is_a_goal_with_its_target():
+    g = bench_goals.cli_help()  # five `python -m teleop.cli --help`; the time is not asserted
+    assert g["target"] == 0.3 and g["better"] == "lower" and g["value"] > 0
+    assert "--help" in g["note"]
+
+
 def test_machine_names_the_versions():
     m = bench_goals.machine()
     assert {"cpu", "cores", "python", "numpy", "mujoco", "mink", "rerun"} <= set(m)
