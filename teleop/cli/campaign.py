@@ -44,7 +44,7 @@ def _ids(text: str) -> list[int]:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    from teleop.operator.tasks import TASK_NAMES
+    from teleop.operator.task_names import TASK_NAMES
 
     parser.add_argument(
         "--seeds", type=_ids, default=list(range(1, 11)), help="seeds (default 1-10)"
@@ -86,7 +86,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from teleop.operator.campaign import cause_table, run_campaign, summary_table
     from teleop.operator.demo import DEMO_CONFIGS
-    from teleop.operator.tasks import TASK_NAMES
+    from teleop.operator.task_names import TASK_NAMES
 
     tasks = [t.strip() for t in args.tasks.split(",") if t.strip()]
     configs = [c.strip() for c in args.config.split(",") if c.strip()]
