@@ -438,6 +438,10 @@ class JogController:
         if scale > 0.0 and safety.pushes_joint_bound(self.q, p_new, r_new, dt_s):
             flags.add(JogStatus.JOINT_BOUND)
             scale = 0.0
+            # the target becomes the reached pose: the IK's lag behind it (up to the tracking
+            # tolerance) would otherwise stay in every later tick's error and keep "pushing" the
+            # bound, so that even a jog away from it stood still for ever
+            self.p_target, self.r_target = self.arm.fk(self.q)
         if scale <= 0.0:
             # stand still this tick; the target does not move either, so nothing winds up, and the
             # twist is the standing arm's, zero (else a reversal first ramps through the old speed)
