@@ -30,6 +30,7 @@ from numpy.typing import NDArray
 from glove.layout import SAMPLE_PERIOD_S
 from glove.sample import GloveSample
 from glove.source import GloveSource
+from teleop.commands.button_latch import ButtonLatch
 from teleop.commands.command import Command
 from teleop.commands.command_map import CommandMap
 from teleop.control.loop import CONTROL_PERIOD_S, TIME_EPS_S, ControlLoop, TickListener, Trace
@@ -375,6 +376,7 @@ class _Run:
         self.n = 0
         self.last_cmd: Command | None = None
         self.last_gesture: str | None = None
+        self.latch = ButtonLatch(session.command_map)
         self.ended_by = EndReason.END
         self.error: str | None = None
         self.halt: dict[str, float | None] | None = None
@@ -404,7 +406,7 @@ class _Run:
         self.s_prev = s
         loop.run_until(s)
         spot = ses.spotter.push(sample)
-        cmd = ses.command_map.lookup(spot.gesture, sample.button)
+        cmd = self.latch.command(spot.gesture, sample.button)
         rec = ses.recorder
         if rec is not None:
             rec.log_glove(s, self.n, sample.angles, sample.button)

@@ -4,11 +4,13 @@ from importlib import import_module
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
+    from teleop.commands.button_latch import ButtonLatch
     from teleop.commands.command import Command
     from teleop.commands.command_map import CommandMap
     from teleop.commands.script import ScriptEntry, format_command_script, parse_command_script
 
 _LAZY: dict[str, str] = {
+    "ButtonLatch": "teleop.commands.button_latch",
     "Command": "teleop.commands.command",
     "CommandMap": "teleop.commands.command_map",
     "ScriptEntry": "teleop.commands.script",
@@ -31,4 +33,11 @@ def __dir__() -> list[str]:
     return sorted({*globals(), *_LAZY})
 
 
-__all__ = ["Command", "CommandMap", "ScriptEntry", "format_command_script", "parse_command_script"]
+__all__ = [
+    "ButtonLatch",
+    "Command",
+    "CommandMap",
+    "ScriptEntry",
+    "format_command_script",
+    "parse_command_script",
+]
