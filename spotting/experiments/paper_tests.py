@@ -35,8 +35,8 @@ OURS_OVERRIDES: dict[str, Any] = {
     "patterns_per_hold": 10,
     "negatives_per_transition": 1,
     "accept_threshold": 0.15,
-    "min_active_k": 12,
-    "stillness_window": 3,
+    "min_active_k": 8,
+    "stillness_window": 10,
 }
 """Where ``ours`` departs from :meth:`SpotterConfig.ours`, measured on Test 2 with the calibrated
 simulator (1 user, seed 0, 50 repetitions = 500 gestures; mean RR / insertions / deletions):
@@ -67,6 +67,16 @@ latency p95):
 - with the gate holding insertions off, net 1 can accept more: ``patterns_per_hold=10`` gives
   99.8 % / 0 and 98.7 % / 0; ``accept_threshold`` 0.2 / 0.15 then 98.9 / 99.1 % in Test 4 (Test 2
   unchanged), still 0 insertions. 3 negatives per movement instead of 1: Test 2 99.7 %, dropped.
+
+Then the closed loop (issue 16: ``glove-teleop campaign``, tuning seeds 0, 11 and 12, users 1-3,
+task ``all``, 0.10 m/s; docs/demo.md): with the gate over 3 samples the demo's spotter still
+reported G1 (STOP) 5 times in 3 runs while the hand *paused* between two gestures (finger groups
+moving one after the other: 0.3 s at 35-60 deg/s, below the 3-sample threshold of ~70 deg/s, which
+sensor noise over 45 ms sets). Over 10 samples noise averages out (the holds' speed p50 38 deg/s
+over 3 samples, 11 over 10) and the pause is seen as motion: ``stillness_window=10``,
+``min_active_k=8`` made 1 false command in 9 tuning runs (w 6 / k 12: 1 in 3; w 8 / k 8: 2 in 9;
+w 10 / k 6: 2 in 9; w 10 / k 4: 4 in 3), and offline on seed 1, 3 users, the same RR as w 3 / k
+12 (99.93 / 99.90 / 99.80 / 99.20 %), 0 insertions, latency p95 210 ms instead of 165 ms.
 """
 
 PAPER_READING = "paper_online"

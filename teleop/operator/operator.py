@@ -91,6 +91,11 @@ class OperatorConfig:
         max_tries: attempts per axis (jogs and taps) before giving up the goal.
         budget_s: session time after which the person gives up the task.
         lead_in_s, lead_out_s: rest before the first and after the last gesture.
+        chain: hold-to-jog only: go straight from one gesture to the next where letting go of a
+            gesture stops the arm anyway, as one lets go of one teach-pendant key and presses the
+            next: when a long jog along one axis ends and the goal's next axis is still far off,
+            to that axis's jog; after a one-shot that worked, to the next goal's first gesture.
+            Otherwise STOP (G1) is shown in between.
     """
 
     reaction_s: tuple[float, float] = (0.2, 0.3)
@@ -118,6 +123,7 @@ class OperatorConfig:
     budget_s: float = 240.0
     lead_in_s: float = 0.5
     lead_out_s: float = 1.0
+    chain: bool = True
 
     def __post_init__(self) -> None:
         lo, hi = (float(v) for v in self.reaction_s)
@@ -131,7 +137,7 @@ class OperatorConfig:
             raise TeleopError(f"OperatorConfig.spotter_latency_s: expected 0 to 2 s, got {lat!r}")
         for f in dataclasses.fields(self):
             v = getattr(self, f.name)
-            if f.name in ("reaction_s", "lead_s", "tap_extra_s", "spotter_latency_s"):
+            if f.name in ("reaction_s", "lead_s", "tap_extra_s", "spotter_latency_s", "chain"):
                 continue
             if (
                 isinstance(v, bool)
@@ -229,6 +235,7 @@ class SimulatedOperator(GloveSource):
         self._settled_s = -math.inf
         self._flag_horizon = -math.inf
         self._watch = False
+        self._chained: tuple[Command, float, float] | None = None  # (jog, t shown, transition)
         self._finished = False
         self._behaviour_gen = self._behaviour()
 
@@ -273,6 +280,8 @@ class SimulatedOperator(GloveSource):
 
     def _show(self, cmd: Command, kind: str | None = None) -> float:
         g, b = self._gesture_for(cmd)
+        if cmd is Command.STOP:
+            self._chained = None  # whatever jog was chained into is over
         self.intents.append((self._now, cmd))
         self.intent_kinds.append(kind or ("stop" if cmd is Command.STOP else "jog"))
         self._last_show_s = self._now
@@ -383,8 +392,12 @@ class SimulatedOperator(GloveSource):
         self.task_end_s = self._now
         self._watch = False
         if self.glove.shown[0] is not None:
-            self._show(Command.STOP)
-            yield from self._wait(max(cfg.stop_hold_s, self.glove.transition_end_s - self._now))
+            if self.glove.shown[0] != self._gesture_for(Command.STOP)[0]:
+                self._show(Command.STOP)
+            # hold STOP a moment once the hand is there before relaxing it, as after any gesture
+            yield from self._wait(
+                max(self.glove.transition_end_s - self._now, 0.0) + cfg.stop_hold_s
+            )
         self.intents.append((self._now, Command.NONE))
         self.intent_kinds.append("end")
         self.glove.show(None, False)
@@ -423,8 +436,11 @@ class SimulatedOperator(GloveSource):
     def _move(self, goal: Goal, target: NDArray) -> _Steps:
         for _ in range(3):
             yield from self._fix_orientation()
-            for a in goal.axes:
-                yield from self._reach(_AXES.index(a), float(target[_AXES.index(a)]), goal)
+            axes = [_AXES.index(a) for a in goal.axes]
+            for k, a in enumerate(axes):
+                nxt = axes[k + 1] if k + 1 < len(axes) else None
+                then = None if nxt is None else (nxt, float(target[nxt]))
+                yield from self._reach(a, float(target[a]), goal, then)
             p = self._seen_pos(goal.subject)
             if all(
                 abs(p[_AXES.index(a)] - target[_AXES.index(a)]) <= goal.tol_m for a in goal.axes
@@ -450,8 +466,18 @@ class SimulatedOperator(GloveSource):
             )
         raise _GiveUp("the tool's orientation could not be restored")
 
-    def _reach(self, axis: int, target: float, goal: Goal) -> _Steps:
+    def _reach(
+        self, axis: int, target: float, goal: Goal, then: tuple[int, float] | None = None
+    ) -> _Steps:
+        """Bring ``goal.subject`` to ``target`` along ``axis``; ``then``: the goal's next axis and
+        its target, which a long jog may chain into (:attr:`OperatorConfig.chain_axes`)."""
         cfg = self.config
+        chained, self._chained = self._chained, None
+        if chained is not None and chained[0].axis == axis:
+            sign = chained[0].sign or 1
+            yield from self._long_jog(chained[0], axis, sign, target, goal.subject, then, chained)
+            if self._chained is not None:
+                return
         for _ in range(cfg.max_tries):
             yield from self._settle()
             e = target - float(self._seen_pos(goal.subject)[axis])
@@ -469,7 +495,9 @@ class SimulatedOperator(GloveSource):
                 self.tap_extra_s,
             )
             if abs(e) > cfg.tap_threshold_m:
-                yield from self._long_jog(cmd, axis, sign, target, goal.subject)
+                yield from self._long_jog(cmd, axis, sign, target, goal.subject, then)
+                if self._chained is not None:
+                    return
             else:
                 yield from self._tap(cmd, axis, sign, abs(e), goal.subject)
         raise _GiveUp(
@@ -477,10 +505,24 @@ class SimulatedOperator(GloveSource):
             f"after {cfg.max_tries} tries"
         )
 
-    def _long_jog(self, cmd: Command, axis: int, sign: int, target: float, subject: str) -> _Steps:
+    def _long_jog(
+        self,
+        cmd: Command,
+        axis: int,
+        sign: int,
+        target: float,
+        subject: str,
+        then: tuple[int, float] | None = None,
+        shown: tuple[Command, float, float] | None = None,
+    ) -> _Steps:
+        """Jog along ``axis`` until the target is near, then STOP (or chain into ``then``'s jog);
+        ``shown``: the jog was already shown by the previous axis's chained jog."""
         cfg = self.config
-        t_show = self._now
-        trans = self._show(cmd)
+        if shown is None:
+            t_show = self._now
+            trans = self._show(cmd)
+        else:
+            _, t_show, trans = shown
         seen = False
         v_stop = 0.0
         while True:
@@ -499,6 +541,14 @@ class SimulatedOperator(GloveSource):
             if seen and remaining <= vv * self.lead_s + vv * vv / (2.0 * cfg.accel_mps2):
                 v_stop = vv
                 break
+        if then is not None and cfg.chain and self.mode == "hold":
+            b, target_b = then
+            e_b = target_b - float(self._seen_pos(subject)[b])
+            if abs(e_b) > cfg.tap_threshold_m:
+                nxt = _TRANSLATION[(b, 1 if e_b > 0 else -1)]
+                t_next = self._now
+                self._chained = (nxt, t_next, self._show(nxt))
+                return
         self._show(Command.STOP)
         yield from self._settle()
         if v_stop > 0.5 * cfg.jog_speed_mps:  # learn the lead from the overshoot
@@ -609,7 +659,11 @@ class SimulatedOperator(GloveSource):
         else:
             raise _GiveUp(f"{goal.name}: {cmd.label} never took effect")
         self._done_goals.add(i)
-        yield from self._stop()
+        nxt = self.task.goals[i + 1] if i + 1 < len(self.task.goals) else None
+        if not (
+            cfg.chain and self.mode == "hold" and nxt is not None and nxt.kind is GoalKind.MOVE
+        ):
+            yield from self._stop()
 
     def _return(self) -> _Steps:
         if not self.saved_poses:
