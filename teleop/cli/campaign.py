@@ -60,8 +60,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--config",
         default="ours",
-        help="comma-separated spotter configurations among ours, paper (default ours); "
-        "one table row each",
+        help="comma-separated spotter configurations: ours, paper, or a JSON file of "
+        "SpotterConfig fields (default ours); one table row each",
     )
     parser.add_argument(
         "--mode", choices=("hold", "latched"), default="hold", help="hold-to-jog or latched"
@@ -94,8 +94,10 @@ def run(args: argparse.Namespace) -> int:
         if t not in TASK_NAMES:
             raise UsageError(f"--tasks: unknown task {t!r}; expected {', '.join(TASK_NAMES)}")
     for c in configs:
-        if c not in DEMO_CONFIGS:
-            raise UsageError(f"--config: unknown {c!r}; expected {', '.join(DEMO_CONFIGS)}")
+        if c not in DEMO_CONFIGS and not Path(c).is_file():
+            raise UsageError(
+                f"--config: unknown {c!r}; expected {', '.join(DEMO_CONFIGS)} or a JSON file"
+            )
     if not tasks or not configs:
         raise UsageError("--tasks and --config need at least one name each")
     if args.cache.exists() and not args.cache.is_dir():

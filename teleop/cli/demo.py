@@ -47,10 +47,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--config",
-        choices=("ours", "paper"),
         default="ours",
-        help="the spotter: ours (default) or the paper's, as Test 2 of reproduce trains them "
-        "(the closed-loop baseline)",
+        metavar="NAME|FILE",
+        help="the spotter: ours (default) or paper, as Test 2 of reproduce trains them (paper: "
+        "the closed-loop baseline), or a JSON file of SpotterConfig fields",
     )
     parser.add_argument(
         "--speed",
@@ -102,6 +102,13 @@ def _s(v: float | None) -> str:
 def run(args: argparse.Namespace) -> int:
     live.prepare_offscreen(args)  # before mujoco is imported
     viewer = live.viewer_target(args)  # a window without a display fails before any work
+    from teleop.operator.demo import DEMO_CONFIGS
+
+    if args.config not in DEMO_CONFIGS and not Path(args.config).is_file():
+        raise UsageError(
+            f"--config {args.config}: expected {', '.join(DEMO_CONFIGS)} or a JSON file of "
+            "SpotterConfig fields"
+        )
     out: Path = args.out
     if out.exists() and not out.is_dir():
         raise UsageError(f"--out {out}: exists and is not a folder")

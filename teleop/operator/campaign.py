@@ -42,7 +42,7 @@ def campaign_run(
 
     Args:
         task, user, seed, mode: as ``glove-teleop demo``.
-        config: the spotter configuration (:data:`teleop.operator.demo.DEMO_CONFIGS`).
+        config: the spotter configuration (:func:`teleop.operator.demo.demo_spotter_config`).
         speed: the jog speed [m/s] (None: the demo's default for ``mode``).
         cache: the folder of the trained spotters (``spotter-<config>-u<user>-s<seed>.npz``).
     """
@@ -53,8 +53,9 @@ def campaign_run(
     folder = Path(cache)
     folder.mkdir(parents=True, exist_ok=True)
     u = demo_user(user)
+    tag = config if config.isidentifier() else Path(config).stem
     spotter, trained, train_s = train_demo_spotter(
-        u, seed, cache=folder / f"spotter-{config}-u{user}-s{seed}.npz", config=config
+        u, seed, cache=folder / f"spotter-{tag}-u{user}-s{seed}.npz", config=config
     )
     result = run_demo(task_by_name(task), u, spotter, seed=seed, mode=mode, jog_speed_mps=speed)
     doc = result.to_dict()

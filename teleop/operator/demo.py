@@ -71,7 +71,8 @@ LATCHED_JOG_SPEED_MPS = 0.05
 """Latched jogging goes on until STOP is spotted, ~0.7 s after the hand starts its move to G1 (its
 transition and the filter): at 0.05 m/s the shortest step is ~3.5 cm."""
 DEMO_CONFIGS = ("ours", "paper")
-"""The spotter configurations of the demo: ``ours`` and the paper's, as Test 2 trains them."""
+"""The named spotter configurations of the demo: ``ours`` and the paper's, as Test 2 trains them
+(a path to a JSON file of :class:`SpotterConfig` fields is accepted too)."""
 _REST_TOLERANCE_M = 0.005  # the box's bottom within this of the tray floor: it rests on it
 
 
@@ -90,19 +91,36 @@ def demo_user(user_id: int) -> SyntheticUser:
 
 
 def demo_spotter_config(name: str, seed: int) -> SpotterConfig:
-    """The spotter configuration ``name`` (:data:`DEMO_CONFIGS`) of the demo, seeded.
+    """The spotter configuration ``name`` of the demo, seeded.
 
-    It is the configuration of the paper's Test 2 (G1-G10, n = 3) that ``reproduce`` runs, so the
-    demo's closed loop and the offline tables measure the same spotter.
+    ``ours`` and ``paper`` (:data:`DEMO_CONFIGS`) are the configurations of the paper's Test 2
+    (G1-G10, n = 3) that ``reproduce`` runs, so the demo's closed loop and the offline tables
+    measure the same spotter. Anything else is read as a JSON file of :class:`SpotterConfig`
+    fields (``SpotterConfig.to_dict()``; missing fields take the class defaults), its ``seed``
+    replaced by ``seed``.
+
+    Raises:
+        SpottingError: an unknown name that is no readable file, or a file that is not a valid
+            configuration (the message names the file).
     """
     from spotting.experiments.paper_tests import TESTS, spotter_config
 
-    if name not in DEMO_CONFIGS:
+    if name in DEMO_CONFIGS:
+        return spotter_config(TESTS[2], name, seed=seed)
+    path = Path(name)
+    if not path.is_file():
         raise SpottingError(
-            f"unknown demo spotter configuration {name!r}; "
-            f"expected one of {', '.join(DEMO_CONFIGS)}"
+            f"unknown demo spotter configuration {name!r}; expected one of "
+            f"{', '.join(DEMO_CONFIGS)} or a JSON file of SpotterConfig fields"
         )
-    return spotter_config(TESTS[2], name, seed=seed)
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
+        raise SpottingError(f"{path}: not a readable JSON file ({exc})") from None
+    try:
+        return SpotterConfig.from_dict(doc, where=str(path)).replace(seed=seed)
+    except (SpottingError, TypeError) as exc:
+        raise SpottingError(f"{path}: {exc}") from None
 
 
 def _key(seed: int, user: SyntheticUser, config: SpotterConfig) -> str:
@@ -329,7 +347,9 @@ def run_demo(
     if oracle:
         from teleop.operator.oracle import oracle_time
 
-        oracle_s = oracle_time(task, jog_config=jog_config).time_s
+        # the same rest before the first gesture as the operator's: both start at the same time
+        lead_in = operator_config.lead_in_s
+        oracle_s = oracle_time(task, jog_config=jog_config, lead_in_s=lead_in).time_s
     figures = closed_loop_figures(
         truth,
         score,

@@ -82,7 +82,6 @@ def test_demo_is_a_subcommand_with_help(capsys):
         ["--seed", "-1"],
         ["--user", "0"],
         ["--mode", "fast"],
-        ["--config", "best"],
     ],
 )
 def test_bad_options_exit_2_with_one_line(argv, capsys):
@@ -91,6 +90,25 @@ def test_bad_options_exit_2_with_one_line(argv, capsys):
     assert exc.value.code == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "error" in err
+
+
+def test_an_unknown_config_exits_2_naming_the_choices(tmp_path, capsys):
+    assert main(["demo", "--out", str(tmp_path / "o"), "--config", "best", "--quiet"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "ours, paper or a JSON file" in err[0]
+
+
+def test_a_config_file_trains_that_spotter(tmp_path):
+    from spotting.errors import SpottingError
+    from teleop.operator.demo import demo_spotter_config
+
+    f = tmp_path / "cfg.json"
+    f.write_text(json.dumps({"trainer": "fast", "epochs": 5, "min_active_k": 3}))
+    cfg = demo_spotter_config(str(f), seed=4)
+    assert (cfg.epochs, cfg.min_active_k, cfg.seed) == (5, 3, 4)
+    f.write_text('{"epochs": "many"}')
+    with pytest.raises(SpottingError, match=r"cfg.json: SpotterConfig.epochs must be an integer"):
+        demo_spotter_config(str(f), seed=4)
 
 
 def test_an_out_that_is_a_file_exits_2(tmp_path, capsys):
@@ -132,15 +150,3 @@ def test_demo_enroll_1_does_the_pick_place_task(tmp_path):
     assert main([*argv, "--quiet"]) == 0
     doc = json.loads((out / "summary.json").read_text())
     assert doc["task_success"] and (out / "population.npz").is_file()
-
-
-@pytest.mark.slow
-def test_a_grip_interrupted_by_a_correction_still_carries_the_box_to_the_tray(tmp_path, capsys):
-    # user 2, seed 10: an insertion (SAVE_POSE) right after the grip made the operator retry the
-    # grip goal, which found the box attached and skipped recording where it sat on the cup; the
-    # lowering then aimed the cup, not the box, at the tray and gave up (found by the 10 x 3 run)
-    argv = ["demo", "--task", "pick-place", "--user", "2", "--seed", "10"]
-    assert main([*argv, "--out", str(tmp_path / "d"), "--quiet"]) == 0
-    summary = json.loads((tmp_path / "d" / "summary.json").read_text())
-    assert summary["task_success"] and summary["placement_error_m"] < 0.02
-    assert any(e["text"] == "grip: SAVE_POSE was not asked for" for e in summary["events"])

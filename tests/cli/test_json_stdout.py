@@ -27,6 +27,11 @@ def _argv(name, files, tmp_path, population=None):
     model, test = str(files["model"]), str(files["test"])
     return {
         "demo": (["--out", str(tmp_path / "demo"), "--task", "poses", "--quiet"], "demo poses"),
+        "campaign": (
+            "--seeds 1 --users 1 --tasks poses --jobs 1 --quiet --cache".split()
+            + [str(tmp_path / "c")],
+            "| ours (hold) | 1 |",
+        ),
         "simulate": (["--out", str(tmp_path / "s.npz"), "--reps", "1"], "wrote "),
         "enroll": (
             [
@@ -58,6 +63,7 @@ def _argv(name, files, tmp_path, population=None):
 
 JSON_SUBCOMMANDS = (
     pytest.param("demo", marks=pytest.mark.slow),  # trains a spotter and runs a task: ~15 s
+    pytest.param("campaign", marks=pytest.mark.slow),  # the same, once, through the dispatcher
     "enroll",
     "simulate",
     "info",
