@@ -17,7 +17,7 @@ from pathlib import Path
 
 from teleop.commands.script import parse_command_script
 from teleop.control.config import JogConfig, JogMode
-from teleop.control.script_runner import run_script
+from teleop.control.script_runner import PICK_AND_PLACE_SCRIPT, run_script
 from teleop.control.trajectory import Trajectory
 
 GOLDEN_DIR = Path(__file__).resolve().parents[1] / "tests" / "golden"
@@ -35,13 +35,7 @@ CASES: dict[str, tuple[str, str, float, float]] = {
     ),
     "latched": ("Z+ 0.1; NONE 0.9; Y- 0.1; NONE 0.7; STOP 0.7", "latched", 0.10, 0.5),
     "fence": ("X- 3.6; STOP 0.5", "hold", 0.15, 0.5),
-    "pick_and_place": (
-        "Z- 2.05; STOP 0.6; VACUUM_ON 0; Z+ 1.5; Y+ 3.0; X- 1.22; Z- 1.38; STOP 0.6; "
-        "VACUUM_OFF 0; Z+ 0.5; STOP 0.8",
-        "hold",
-        0.10,
-        0.5,
-    ),
+    "pick_and_place": (PICK_AND_PLACE_SCRIPT, "hold", 0.10, 0.5),
 }
 DECIMATE = 5
 """Keep every 5th control tick: 20 Hz."""

@@ -2,9 +2,10 @@
 
     .venv/bin/python scripts/render_cell.py [--out docs/images/cell.png] [--at 6.5]
 
-Runs the scripted pick and place of ``docs/robot-cell.md`` up to ``--at`` seconds of simulated time
-and renders it from a free camera framing the arm and the table (closer than the model's
-``overview`` camera, which the videos use). Headless, it needs OSMesa
+Runs the scripted pick and place of ``docs/robot-cell.md`` (the golden case's,
+``teleop.control.script_runner.PICK_AND_PLACE_SCRIPT``) up to ``--at`` seconds of simulated time and
+renders it from a free camera framing the arm and the table (closer than the model's ``overview``
+camera, which the videos use). Headless, it needs OSMesa
 (``apt-get install libosmesa6``); ``MUJOCO_GL=osmesa`` is set when no display is.
 """
 
@@ -14,11 +15,6 @@ import argparse
 import os
 import sys
 from pathlib import Path
-
-PICK_AND_PLACE = (
-    "Z- 2.01; STOP 0.6; VACUUM_ON 0; Z+ 1.5; Y+ 3.0; X- 1.22; Z- 1.38; STOP 0.6; VACUUM_OFF 0; "
-    "Z+ 0.5; STOP 0.8"
-)
 
 FRAME_LOOKAT_M = (0.42, 0.06, 0.36)
 """The picture's camera looks between the arm and the table, at table height [m]."""
@@ -38,12 +34,12 @@ def main(argv: list[str] | None = None) -> int:
         os.environ["MUJOCO_GL"] = "osmesa"  # before mujoco is first imported
 
     from teleop.commands.script import parse_command_script
-    from teleop.control.script_runner import run_script
+    from teleop.control.script_runner import PICK_AND_PLACE_SCRIPT, run_script
     from teleop.sim.cell import Cell
     from teleop.sim.render import CellRenderer, OrbitCamera, write_png
 
     entries, left = [], args.at
-    for e in parse_command_script(PICK_AND_PLACE):
+    for e in parse_command_script(PICK_AND_PLACE_SCRIPT):
         if left <= 0:
             break
         entries.append(type(e)(e.command, min(e.duration_s, left)) if e.duration_s else e)

@@ -29,7 +29,17 @@ from teleop.errors import TeleopError
 from teleop.protocols import RobotCell, TickRecorder
 from teleop.sim.cell import Cell
 
-__all__ = ["JogRun", "arrivals", "run_script"]
+__all__ = ["PICK_AND_PLACE_SCRIPT", "JogRun", "arrivals", "run_script"]
+
+PICK_AND_PLACE_SCRIPT = (
+    "Z- 2.05; STOP 0.6; VACUUM_ON 0; Z+ 1.5; Y+ 3.0; X- 1.22; Z- 1.38; STOP 0.6; VACUUM_OFF 0; "
+    "Z+ 0.5; STOP 0.8"
+)
+"""The scripted pick and place (hold-to-jog at 0.10 m/s): down onto box_medium, grip, lift, over
+the tray, down, release, up. One definition for docs/robot-cell.md (which quotes it exactly,
+checked by tests/teleop/control/test_pick_and_place.py), the golden case ``pick_and_place``
+(scripts/regen_golden.py) and scripts/render_cell.py. Tied to the cell's geometry: after a change
+of the models or the controller, check that it still grips (``jog --json -``: ``attached``)."""
 
 
 def arrivals(

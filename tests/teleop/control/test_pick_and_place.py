@@ -2,26 +2,48 @@
 
 from __future__ import annotations
 
+import re
+import shlex
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 from teleop.commands.script import parse_command_script
-from teleop.control.script_runner import run_script
+from teleop.control.script_runner import PICK_AND_PLACE_SCRIPT, run_script
 from teleop.sim.cell import Cell
 
 # box_medium sits under the tool at home (its top 0.201 m below the cup); the tray is 0.30 m to the
 # left (+y) and 0.122 m nearer the robot (-x). At 0.10 m/s with 0.2 m/s² ramps, a jog held
 # T >= 0.5 s travels 0.10 * T.
-PICK_AND_PLACE = (
-    "Z- 2.05; STOP 0.6; VACUUM_ON 0; Z+ 1.5; Y+ 3.0; X- 1.22; Z- 1.38; STOP 0.6; VACUUM_OFF 0; "
-    "Z+ 0.5; STOP 0.8"
-)
+ROBOT_CELL_MD = Path(__file__).resolve().parents[3] / "docs" / "robot-cell.md"
+
+
+def documented_script() -> str:
+    """The ``--commands`` of the pick-and-place ``glove-teleop jog`` line in docs/robot-cell.md."""
+    lines = [
+        line
+        for line in ROBOT_CELL_MD.read_text(encoding="utf-8").splitlines()
+        if re.match(r"glove-teleop jog --commands .*VACUUM_ON", line)
+    ]
+    assert len(lines) == 1, "docs/robot-cell.md: expected one pick-and-place jog line"
+    argv = shlex.split(lines[0])
+    return argv[argv.index("--commands") + 1]
+
+
+def test_the_docs_quote_the_one_pick_and_place_script():
+    # scripts/render_cell.py and scripts/regen_golden.py run PICK_AND_PLACE_SCRIPT
+    from teleop.control.trajectory import Trajectory
+
+    assert documented_script() == PICK_AND_PLACE_SCRIPT
+    golden = Trajectory.load(ROBOT_CELL_MD.parents[1] / "tests" / "golden" / "pick_and_place.npz")
+    assert parse_command_script(golden.script) == parse_command_script(PICK_AND_PLACE_SCRIPT)
 
 
 @pytest.fixture(scope="module")
 def picked():
-    cell = Cell()
-    run = run_script(parse_command_script(PICK_AND_PLACE), cell=cell)
+    cell = Cell()  # the script as the docs print it, run as `glove-teleop jog` runs it
+    run = run_script(parse_command_script(documented_script()), cell=cell)
     return cell, run
 
 
