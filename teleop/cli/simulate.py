@@ -14,10 +14,18 @@ HELP = "write a labelled glove recording from the simulated glove"
 DESCRIPTION = (
     "Simulate synthetic users performing a script (the paper's test sequence, training "
     "demonstrations, Test 4's 30 gestures, random sequences) and write a recording with its ground "
-    "truth (class held, phase, user). User N is the same person for the same --seed and --config, "
-    "whichever other users are chosen. --stats prints the fitted-versus-real spread table (needs "
-    "the UC2017 CSV)."
+    "truth (class held, phase, user): .npz, or the CSV export when --out ends in .csv (another "
+    "suffix is refused). User N is the same person for the same --seed and --config, whichever "
+    "other users are chosen. --stats prints the fitted-versus-real spread table (needs the UC2017 "
+    "CSV)."
 )
+
+
+def _out_suffix_ok(path: Path) -> bool:
+    """``--out``: ``.npz``, ``.csv`` (any case) or no suffix (``.npz`` is appended, as
+    ``Recording.save`` does and the report's ``wrote`` path says); any other suffix is refused
+    rather than written as ``FILE.SUFFIX.npz``."""
+    return path.suffix in ("", ".npz") or path.suffix.lower() == ".csv"
 
 
 def _user_ids(text: str) -> list[int]:
@@ -41,7 +49,8 @@ def add_arguments(parser) -> None:
         "--out",
         type=Path,
         metavar="FILE",
-        help="recording to write (.npz); required unless only --stats",
+        help="recording to write: .npz, or .csv (the CSV export: glove.io.csv_io); "
+        "required unless only --stats",
     )
     parser.add_argument(
         "--users", default="1", metavar="IDS", help="comma-separated user ids (default: 1)"
@@ -111,6 +120,10 @@ def run(args) -> int:
         raise UsageError(f"--seed {args.seed}: expected a whole number >= 0")
     if args.reps is not None and args.reps < 1:
         raise UsageError(f"--reps {args.reps}: expected a whole number >= 1")
+    if args.out is not None and not _out_suffix_ok(args.out):
+        raise UsageError(
+            f"--out {args.out}: expected a .npz recording or a .csv export, not {args.out.suffix!r}"
+        )
     if args.out is not None and not args.out.parent.exists():
         raise UsageError(f"--out {args.out}: folder {args.out.parent} does not exist")
     config = _config(args.config)
@@ -122,7 +135,12 @@ def run(args) -> int:
         progress = Progress("simulate", len(users), quiet=args.quiet)
         rec = simulate(users, script, args.seed, config)
         progress.update(len(users))
-        path = rec.save(args.out)
+        if args.out.suffix.lower() == ".csv":
+            from glove.io.csv_io import save_csv
+
+            path = save_csv(rec, args.out)
+        else:
+            path = rec.save(args.out)
         progress.done()
         summary.update(
             {

@@ -132,6 +132,27 @@ def test_bad_input_exits_2_with_one_line(tmp_path, capsys, args, message):
     assert not out.exists() and not list(tmp_path.iterdir())
 
 
+def test_out_dot_csv_writes_the_csv_export(tmp_path, capsys):
+    from glove.io.csv_io import load_csv
+
+    out = tmp_path / "t.csv"
+    assert main(["simulate", "--out", str(out), "--reps", "1", "--quiet"]) == 0
+    assert f"wrote {out}:" in capsys.readouterr().out
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["t.csv"]  # not t.csv.npz
+    assert out.read_text(encoding="utf-8").startswith("# ")  # the CSV header line
+    rec = load_csv(out)
+    assert len(rec) > 0 and rec.has_truth and rec.meta["script"] == "paper-test"
+
+
+@pytest.mark.parametrize("name", ["t.txt", "t.npz.bak", "t.NPZ"])
+def test_out_with_another_suffix_is_refused_with_one_line(tmp_path, capsys, name):
+    out = tmp_path / name
+    assert main(["simulate", "--out", str(out), "--reps", "1"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"glove-teleop simulate: error: --out {out}: expected a .npz recording")
+    assert err.count("\n") == 1 and not list(tmp_path.iterdir())
+
+
 def test_needs_out_or_stats(capsys):
     assert main(["simulate"]) == 2
     assert "give --out FILE (and/or --stats)" in capsys.readouterr().err
