@@ -11,21 +11,35 @@ HELP = "measure the performance figures (medians, targets) and write them as JSO
 DESCRIPTION = (
     "Measure every stage's performance figure: serial parsing, glove simulation, Spotter.push, "
     "training (backprop vs iRprop+), the control tick, jogging real-time factor, Rerun logging and "
-    "(without --quick) the full reproduction of Tests 1-4. Prints a table; --json writes the "
-    "figures. Exit 1 when a target is missed."
+    "(without --quick) the full reproduction of Tests 1-4 and a fresh demo. Prints a table and "
+    "one line naming every figure that missed its target (the JSON's 'missed', the same list); "
+    "--json writes the figures. Exit 1 when a target is missed, except with --quick."
+)
+
+QUICK_HELP = (
+    "a smoke run: every stage once or a few times, fewer repetitions, the "
+    "reproduction and the demo not run (their figures null); its figures are not comparable to "
+    "the targets, so missed targets are listed but the exit status stays 0"
 )
 
 
+def missed_names(results, goals: dict) -> list[str]:
+    """Every figure that misses its target: the per-stage results (by name) in table order, then
+    the goals (``key.sub``, :func:`teleop.bench_goals.missed`). The printed line and the JSON's
+    ``missed`` are this list."""
+    from teleop.bench_goals import missed
+
+    return [r.name for r in results if r.passed is False] + missed(goals)
+
+
 def add_arguments(parser) -> None:
-    parser.add_argument(
-        "--quick", action="store_true", help="fewer repetitions; skip the full reproduction"
-    )
+    parser.add_argument("--quick", action="store_true", help=QUICK_HELP)
     add_common(parser, json_out=True)
 
 
 def run(args) -> int:
     from teleop.bench import REPRODUCE_CASE, run_bench
-    from teleop.bench_goals import measure_goals, missed
+    from teleop.bench_goals import measure_goals
 
     prog = Progress("bench", quiet=args.quiet)
     results = run_bench(quick=args.quick, progress=lambda name: prog.update(0, name))
@@ -42,15 +56,22 @@ def run(args) -> int:
         verdict = {True: "ok", False: "MISSED", None: ""}[r.passed]
         print(f"{r.name:<{width}}  {r.median:12.4g} {r.unit:<9} {target:<12} {verdict}")
     _print_goals(goals)
-    bad = missed(goals)
+    bad = missed_names(results, goals)
     if bad:
-        print(f"missed goals: {', '.join(bad)}")
+        print(f"missed {len(bad)} target(s): {'; '.join(bad)}")  # names hold commas, colons
+        if args.quick:
+            print("(--quick is a smoke run, not comparable to the targets: exit status 0)")
     if args.json:
         write_json(
             args.json,
-            {"quick": bool(args.quick), **goals, "results": [r.to_dict() for r in results]},
+            {
+                "quick": bool(args.quick),
+                **goals,
+                "results": [r.to_dict() for r in results],
+                "missed": bad,
+            },
         )
-    return 1 if bad or any(r.passed is False for r in results) else 0
+    return 1 if bad and not args.quick else 0
 
 
 def _print_goals(goals: dict, prefix: str = "") -> None:

@@ -51,19 +51,73 @@ def fake_results(monkeypatch):
     return results
 
 
+def _printed_missed(printed: str) -> list[str]:
+    lines = [line for line in printed.splitlines() if line.startswith("missed ")]
+    assert len(lines) == 1, printed
+    return lines[0].split(": ", 1)[1].split("; ")
+
+
+def _table_missed(printed: str) -> set[str]:
+    # a table row: the name, then the figure, the target and the verdict in columns
+    return {line.split("  ")[0].strip() for line in printed.splitlines() if line.endswith("MISSED")}
+
+
 def test_cli_writes_every_figure_and_exits_1_when_a_target_is_missed(
     fake_results, tmp_path, capsys
 ):
     out = tmp_path / "bench.json"
-    assert main(["bench", "--quick", "--json", str(out)]) == 1
+    assert main(["bench", "--json", str(out)]) == 1
     doc = json.loads(out.read_text())
-    assert doc["quick"] is True
+    assert doc["quick"] is False
     assert [(r["name"], r["median"], r["passed"]) for r in doc["results"]] == [
         ("fast thing", 5.0, True),
         ("slow thing", 50.0, False),
     ]
     printed = capsys.readouterr().out
     assert "MISSED" in printed and "slow thing" in printed
+    assert _printed_missed(printed) == doc["missed"] == ["slow thing"]
+
+
+def test_quick_lists_the_same_misses_in_print_and_json_and_exits_0(monkeypatch, tmp_path, capsys):
+    results = [
+        BenchResult("fast thing", "us", 5.0, (5.0,), 10.0, Better.LOWER, "n"),
+        BenchResult(
+            "recorder, 10 000 ticks, incl. close", "s", 2.0, (2.0,), 1.0, Better.LOWER, "n"
+        ),
+        BenchResult("train: speed-up", "x", 3.0, (3.0,), 5.0, Better.HIGHER, "n"),
+    ]
+    goals = {
+        **FAKE_GOALS,
+        "train_s": {"4": {"fast": bench_goals.goal(6.1, 5.0, Better.LOWER, "n")}},
+        "cli_help_s": bench_goals.goal(0.38, 0.3, Better.LOWER, "n"),
+    }
+    monkeypatch.setattr(bench, "run_bench", lambda quick=False, progress=None: results)
+    monkeypatch.setattr(
+        bench_goals, "measure_goals", lambda quick, progress=None, reproduce_s=None: goals
+    )
+    out = tmp_path / "q.json"
+    assert main(["bench", "--quick", "--json", str(out)]) == 0  # a smoke run: misses listed only
+    printed = capsys.readouterr().out
+    doc = json.loads(out.read_text())
+    want = [
+        "recorder, 10 000 ticks, incl. close",
+        "train: speed-up",
+        "train_s.4.fast",
+        "cli_help_s",
+    ]
+    assert _printed_missed(printed) == doc["missed"] == want
+    assert _table_missed(printed) == set(want)  # every MISSED row is in the list, and only those
+    assert "(--quick is a smoke run, not comparable to the targets: exit status 0)" in printed
+    assert main(["bench", "--json", str(out)]) == 1  # the same misses in a full run
+    assert json.loads(out.read_text())["missed"] == want
+
+
+def test_quick_help_says_what_it_measures_and_that_misses_do_not_fail(capsys):
+    with pytest.raises(SystemExit):
+        main(["bench", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "smoke run" in text and "not comparable to the targets" in text
+    assert "exit status stays 0" in text and "except with --quick" in text
 
 
 def test_goal_figures_carry_their_target_and_missed_names_them():
@@ -86,11 +140,13 @@ def test_cli_json_has_the_goal_keys_and_exits_1_on_a_missed_goal(monkeypatch, tm
         bench_goals, "measure_goals", lambda quick, progress=None, reproduce_s=None: goals
     )
     out = tmp_path / "b.json"
-    assert main(["bench", "--quick", "--json", str(out)]) == 0
+    assert main(["bench", "--json", str(out)]) == 0
     doc = json.loads(out.read_text())
     assert doc["spot_latency_us"]["p99"]["target"] == 50.0 and doc["machine"]["cores"] == 2
+    assert doc["missed"] == []
     goals["spot_throughput_sps"] = bench_goals.goal(5e5, 1e6, Better.HIGHER, "n")
-    assert main(["bench", "--quick", "--json", str(out)]) == 1
+    assert main(["bench", "--json", str(out)]) == 1
+    assert json.loads(out.read_text())["missed"] == ["spot_throughput_sps"]
 
 
 def test_cli_help_figure_is_a_goal_with_its_target():
