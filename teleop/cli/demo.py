@@ -185,7 +185,7 @@ def run(args: argparse.Namespace) -> int:
         _closed_loop_line(doc),
         f"  {result.sim_s:.1f} s simulated, real-time factor {doc['realtime_factor']:.1f}, "
         f"wall {wall:.1f} s (training {train_s:.1f} s)",
-        f"  wrote {out / 'summary.json'}, {cache}; open the recording with: rerun {rrd}",
+        f"  wrote {out / 'summary.json'}, {cache}; {live.viewing_hint(rrd)}",
     ]
     if result.gave_up:
         lines.insert(1, f"  the operator gave up: {result.gave_up}")

@@ -8,6 +8,7 @@
   real time, as mink's examples do (:class:`MujocoWindow`).
 - ``--video PATH.mp4`` renders the model camera offscreen at 30 fps
   (:class:`~teleop.sim.video.CellVideo`).
+- :func:`viewing_hint` is the printed command that opens a finished recording.
 
 A window needs a display: without ``DISPLAY``/``WAYLAND_DISPLAY``, ``--spawn`` and ``--viewer
 mujoco`` fail before any work with one line and exit status 2. Headless use without these
@@ -18,6 +19,8 @@ from __future__ import annotations
 
 import argparse
 import os
+import shlex
+import sys
 import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -38,7 +41,9 @@ __all__ = [
     "open_video",
     "prepare_offscreen",
     "recorder_for",
+    "rerun_command",
     "viewer_target",
+    "viewing_hint",
 ]
 
 DEFAULT_GRPC_PORT = 9876
@@ -87,6 +92,58 @@ def connect_url(text: str) -> str:
 def has_display() -> bool:
     """Whether a window can be opened (an X or Wayland display is set)."""
     return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
+def _shell_path(path: Path, cwd: Path, *, command: bool = False) -> str:
+    """``path`` as a shell word: relative to ``cwd`` when inside it, else as given; a ``command``
+    without a folder gets ``./``, so that the shell does not look it up on PATH."""
+    try:
+        rel = path.relative_to(cwd)
+    except ValueError:
+        return shlex.quote(str(path))
+    return shlex.quote(f"./{rel}" if command and rel.parent == Path(".") else str(rel))
+
+
+def rerun_command(executable: str | None = None, cwd: Path | str | None = None) -> str:
+    """The Rerun viewer as a command that runs as printed, whether or not the environment's
+    ``bin`` is on PATH: the ``rerun`` executable beside the interpreter (``executable``, default
+    ``sys.executable``; a venv's ``.venv/bin/rerun``), relative to ``cwd`` (default the current
+    folder) when inside it; else the interpreter with ``-m rerun`` (rerun-sdk is a dependency)."""
+    exe = Path(executable or sys.executable)
+    here = Path(cwd) if cwd is not None else Path.cwd()
+    # not exe.resolve(): a venv's python is a symlink to the base interpreter, whose folder has
+    # no rerun
+    exe = exe if exe.is_absolute() else here / exe
+    for name in ("rerun", "rerun.exe"):
+        candidate = exe.parent / name
+        if candidate.is_file() and os.access(candidate, os.X_OK):
+            return _shell_path(candidate, here, command=True)
+    return f"{_shell_path(exe, here, command=True)} -m rerun"
+
+
+def viewing_hint(
+    rrd: Path | str,
+    *,
+    display: bool | None = None,
+    executable: str | None = None,
+    cwd: Path | str | None = None,
+) -> str:
+    """The line that tells how to open the finished recording ``rrd``, as commands that run as
+    printed (:func:`rerun_command`); without a display (``display`` defaults to
+    :func:`has_display`) also Rerun's web viewer, which serves the file to a browser and prints
+    the address to open."""
+    here = Path(cwd) if cwd is not None else Path.cwd()
+    rerun = rerun_command(executable, here)
+    path = Path(rrd)
+    path = path if path.is_absolute() else here / path
+    file = _shell_path(path, here)
+    hint = f"open the recording with: {rerun} {file}"
+    if not (has_display() if display is None else display):
+        hint += (
+            f"; without a display: {rerun} --web-viewer {file} "
+            "(and open the http://127.0.0.1 address it prints in a browser)"
+        )
+    return hint
 
 
 def _need_display(option: str) -> None:

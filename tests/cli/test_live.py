@@ -179,3 +179,67 @@ def test_demo_connect_streams_the_whole_task_to_a_rerun_server(tmp_path):
         [str(RERUN), "rrd", "print", str(saved)], capture_output=True, text=True, env=env
     )
     assert "Blueprint" in printed.stdout + printed.stderr
+
+
+# ------------------------------------------------------------------------------------------------
+# The printed viewing hint (demo's last line): commands that run as printed
+
+
+def _fake_env(root: Path, *, with_rerun: bool = True) -> Path:
+    """``root/.venv/bin/python`` (and an executable ``rerun`` beside it)."""
+    bindir = root / ".venv" / "bin"
+    bindir.mkdir(parents=True)
+    (bindir / "python").write_text("")
+    if with_rerun:
+        (bindir / "rerun").write_text("#!/bin/sh\n")
+        (bindir / "rerun").chmod(0o755)
+    return bindir / "python"
+
+
+def test_the_hint_names_the_rerun_beside_the_interpreter_relative_to_the_cwd(tmp_path):
+    from teleop.cli.live import rerun_command, viewing_hint
+
+    python = _fake_env(tmp_path)
+    assert rerun_command(str(python), cwd=tmp_path) == ".venv/bin/rerun"
+    hint = viewing_hint("out/demo.rrd", display=True, executable=str(python), cwd=tmp_path)
+    assert hint == "open the recording with: .venv/bin/rerun out/demo.rrd"
+    # outside the cwd: the absolute path; in the bin folder itself: ./rerun, not a PATH lookup
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    assert rerun_command(str(python), cwd=elsewhere) == str(python.with_name("rerun"))
+    assert rerun_command(str(python), cwd=python.parent) == "./rerun"
+
+
+def test_without_a_display_the_hint_adds_the_web_viewer(tmp_path):
+    from teleop.cli.live import viewing_hint
+
+    python = _fake_env(tmp_path)
+    hint = viewing_hint("out/demo.rrd", display=False, executable=str(python), cwd=tmp_path)
+    assert hint.startswith("open the recording with: .venv/bin/rerun out/demo.rrd; ")
+    assert ".venv/bin/rerun --web-viewer out/demo.rrd" in hint
+
+
+def test_without_a_rerun_beside_the_interpreter_the_hint_runs_the_module(tmp_path):
+    from teleop.cli.live import rerun_command, viewing_hint
+
+    python = _fake_env(tmp_path / "my env", with_rerun=False)
+    assert rerun_command(str(python), cwd=tmp_path) == "'my env/.venv/bin/python' -m rerun"
+    hint = viewing_hint(tmp_path / "a b.rrd", display=True, executable=str(python), cwd=tmp_path)
+    assert hint == "open the recording with: 'my env/.venv/bin/python' -m rerun 'a b.rrd'"
+
+
+def test_the_hinted_command_runs_as_printed_without_the_venv_on_path(tmp_path):
+    import shlex
+
+    from teleop.cli.live import rerun_command, viewing_hint
+
+    env = {**os.environ, "PATH": "/usr/bin:/bin"}  # no venv bin: a bare `rerun` is not found
+    env.pop("DISPLAY", None)
+    env.pop("WAYLAND_DISPLAY", None)
+    argv = shlex.split(rerun_command())
+    done = subprocess.run([*argv, "--version"], capture_output=True, text=True, env=env, timeout=60)
+    assert done.returncode == 0 and "rerun" in done.stdout, done.stderr
+    # the web viewer's flag is one the viewer knows
+    helped = subprocess.run([*argv, "--help"], capture_output=True, text=True, env=env, timeout=60)
+    assert "--web-viewer" in helped.stdout
+    assert "--web-viewer" in viewing_hint("x.rrd", display=False)
