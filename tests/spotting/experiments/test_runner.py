@@ -112,7 +112,7 @@ TEN_GESTURES_GAP = (
     "short of 99.9 % (seed 1, 3 users; docs/spotting.md)"
 )
 THIRTY_GESTURES_GAP = (
-    "known gap: ours reaches 99.19 % on Test 4 (57 substitutions, 16 deletions in 9 000 holds: net "
+    "known gap: ours reaches 99.20 % on Test 4 (56 substitutions, 16 deletions in 9 000 holds: net "
     "1 confuses similar gestures while they are held), short of 99.5 % (seed 1, 3 users)"
 )
 
