@@ -69,8 +69,14 @@ def build_population_model(
     demos: int = POPULATION_DEMOS,
     seed: int = POPULATION_SEED,
     free_moves: int = POPULATION_FREE_MOVES,
+    overrides: dict | None = None,
 ) -> Spotter:
-    """The population spotter of the ten paper gestures, on the calibrated simulator."""
+    """The population spotter of the ten paper gestures, on the calibrated simulator.
+
+    Args:
+        overrides: SpotterConfig fields set over :func:`population_config` (e.g. the demo's
+            stillness gate).
+    """
     gestures = runner.gestures_of("paper")
     sessions = simulate_population(
         gestures,
@@ -80,7 +86,8 @@ def build_population_model(
         sim=runner.calibrated_sim(),
         free_moves=free_moves,
     )
-    return train_population(sessions, population_config(n_lag, seed=seed), gestures)
+    config = population_config(n_lag, seed=seed).replace(**(overrides or {}))
+    return train_population(sessions, config, gestures)
 
 
 @dataclass(frozen=True)

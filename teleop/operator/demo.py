@@ -188,6 +188,7 @@ def enroll_demo_spotter(
         and enrolling).
     """
     from spotting.experiments.enrollment_study import build_population_model
+    from spotting.experiments.paper_tests import OURS_OVERRIDES
     from spotting.training.enrollment import enroll
 
     if isinstance(k, bool) or not isinstance(k, int) or k < 1:
@@ -201,7 +202,12 @@ def enroll_demo_spotter(
             log.warning("population model %s unreadable (%s): rebuilding", population_cache, exc)
     built = model is None
     if model is None:
-        model = build_population_model(n_lag=SpotterConfig.ours().n_lag)
+        # the closed loop needs the demo's stillness gate and filter (docs/demo.md): without
+        # them the population spotter reports the shapes the hand passes and pauses at
+        model = build_population_model(
+            n_lag=SpotterConfig.ours().n_lag,
+            overrides={k: OURS_OVERRIDES[k] for k in ("stillness_window", "min_active_k")},
+        )
         if population_cache is not None:
             model.save(population_cache)
     rng = np.random.default_rng([seed, user.user_id, 2])
