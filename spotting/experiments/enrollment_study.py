@@ -48,10 +48,16 @@ learns a gesture-to-gesture transition); 30: Tests 1 and 2 99.67 / 0.0 each; 60:
 """
 
 
-ENROLLMENT_MEASURED = {"patterns_per_hold": 3, "accept_threshold": 0.3, "stillness_window": 0}
+ENROLLMENT_MEASURED = {
+    "patterns_per_hold": 3,
+    "accept_threshold": 0.3,
+    "stillness_window": 0,
+    "min_active_k": 12,
+}
 """The settings of ``ours`` the enrollment curve was measured with, kept for the population model:
 the stillness gate came later, and its threshold, fitted on the population's mapped holds, is not
-yet measured against an enrolled user's own speeds."""
+yet measured against an enrolled user's own speeds; the filter stays at the k = 12 it was measured
+with (``ours`` went to 8 together with its 10-sample gate, which this model does not have)."""
 
 
 def population_config(n_lag: int, *, seed: int = 0):
