@@ -5,8 +5,9 @@ Every name is imported on first use (PEP 562), so ``import teleop`` and the comm
 mujoco, mink or rerun, and even the command map needs the glove stage.
 """
 
-from importlib import import_module
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from glove.lazy_exports import lazy_exports
 
 if TYPE_CHECKING:
     from teleop.commands.command import Command
@@ -62,16 +63,7 @@ _LAZY: dict[str, str] = {
 package imports none of them, so the command line builds its parser without the heavy ones."""
 
 
-def __getattr__(name: str) -> Any:
-    if name not in _LAZY:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(import_module(_LAZY[name]), name)
-    globals()[name] = value  # once imported, a plain attribute
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted({*globals(), *_LAZY})
+__getattr__, __dir__ = lazy_exports(__name__, _LAZY)
 
 
 __all__ = [

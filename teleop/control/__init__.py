@@ -1,8 +1,9 @@
 """Jogging control: its settings and statuses, the safety scaling, the mink differential-IK
 controller, the one control loop, the command-script runner and stored trajectories."""
 
-from importlib import import_module
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from glove.lazy_exports import lazy_exports
 
 if TYPE_CHECKING:
     from teleop.control.config import MAX_JOG_SPEED_MPS, JogConfig, JogMode
@@ -31,16 +32,7 @@ _LAZY: dict[str, str] = {
 package imports none of them, so the command line builds its parser without the heavy ones."""
 
 
-def __getattr__(name: str) -> Any:
-    if name not in _LAZY:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(import_module(_LAZY[name]), name)
-    globals()[name] = value  # once imported, a plain attribute
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted({*globals(), *_LAZY})
+__getattr__, __dir__ = lazy_exports(__name__, _LAZY)
 
 
 __all__ = [

@@ -1,8 +1,9 @@
 """Rerun recordings: the recorder every stage logs to, its layouts and sinks, the experiment files,
 and a reader for ``.rrd`` files."""
 
-from importlib import import_module
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from glove.lazy_exports import lazy_exports
 
 if TYPE_CHECKING:
     from teleop.recording.blueprint import cell_blueprint, experiment_blueprint
@@ -29,16 +30,7 @@ _LAZY: dict[str, str] = {
 package imports none of them, so the command line builds its parser without the heavy ones."""
 
 
-def __getattr__(name: str) -> Any:
-    if name not in _LAZY:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(import_module(_LAZY[name]), name)
-    globals()[name] = value  # once imported, a plain attribute
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted({*globals(), *_LAZY})
+__getattr__, __dir__ = lazy_exports(__name__, _LAZY)
 
 
 __all__ = [
