@@ -17,7 +17,8 @@ DESCRIPTION = (
     "motion commands per hour of session pooled over the runs with their 95 %% interval, "
     "unintended motion, corrections per run, mean efficiency (oracle time / task time), "
     "then the false commands by cause. The default seeds 1-10 are the ones the project reports "
-    "on; seed 0 is the tuning seed (docs/demo.md). Exit status 1 when a run failed its task."
+    "on; seeds 0, 11 and 12 are the tuning seeds (docs/demo.md). Exit status 1 when a run "
+    "failed its task."
 )
 
 

@@ -30,7 +30,7 @@ __all__ = [
 ]
 
 CAMPAIGN_SEEDS = tuple(range(1, 11))
-"""The seeds the campaign reports on (fixed before any tuning; the tuning seed is 0)."""
+"""The seeds the campaign reports on (fixed before any tuning; tuning used 0, 11 and 12)."""
 CAMPAIGN_USERS = (1, 2, 3)
 """The synthetic users of the campaign."""
 

@@ -94,8 +94,13 @@ class OperatorConfig:
         chain: hold-to-jog only: go straight from one gesture to the next where letting go of a
             gesture stops the arm anyway, as one lets go of one teach-pendant key and presses the
             next: when a long jog along one axis ends and the goal's next axis is still far off,
-            to that axis's jog; after a one-shot that worked, to the next goal's first gesture.
+            to that axis's jog; after a one-shot that worked, to the next goal's first gesture;
+            when a goal no tighter than ``chain_tol_m`` ends in a long jog and the next goal
+            moves to a fixed point (not ``here``) along another axis that is still far off, to
+            that jog (the last axis is then stopped by the braking prediction, not checked).
             Otherwise STOP (G1) is shown in between.
+        chain_tol_m: the tightest goal tolerance [m] that is left for the next goal's jog
+            without stopping (``lift`` and ``retreat`` are 0.02 m: a rough move).
     """
 
     reaction_s: tuple[float, float] = (0.2, 0.3)
@@ -124,6 +129,7 @@ class OperatorConfig:
     lead_in_s: float = 0.5
     lead_out_s: float = 1.0
     chain: bool = True
+    chain_tol_m: float = 0.015
 
     def __post_init__(self) -> None:
         lo, hi = (float(v) for v in self.reaction_s)
@@ -232,7 +238,8 @@ class SimulatedOperator(GloveSource):
         self._done_goals: set[int] = set()
         self._now = 0.0
         self._last_show_s = 0.0
-        self._settled_s = -math.inf
+        self._last_motion_show_s = -math.inf  # the last gesture meant to move the arm
+        self._settled_s = 0.0  # the arm stands still at the start, and the person sees it
         self._flag_horizon = -math.inf
         self._watch = False
         self._chained: tuple[Command, float, float] | None = None  # (jog, t shown, transition)
@@ -285,6 +292,8 @@ class SimulatedOperator(GloveSource):
         self.intents.append((self._now, cmd))
         self.intent_kinds.append(kind or ("stop" if cmd is Command.STOP else "jog"))
         self._last_show_s = self._now
+        if cmd.is_translation or cmd.is_rotation or cmd in (Command.RETURN_TO_POSE, Command.LOOP):
+            self._last_motion_show_s = self._now
         return self.glove.show(g, b)
 
     def _seen(self) -> TickState | None:
@@ -347,10 +356,21 @@ class SimulatedOperator(GloveSource):
         raise _Unintended(why)
 
     def _settle(self) -> _Steps:
-        """Hold what is shown until the arm is seen still (and the hand has arrived)."""
+        """Hold what is shown until the arm is seen still (and the hand has arrived).
+
+        When nothing meant to move the arm was shown since it was last seen still (only STOP or a
+        one-shot: SAVE_POSE, VACUUM), the person does not wait to see it still again; the hand
+        still arrives at its gesture, and a STOP is held its shortest hold. A motion nobody asked
+        for meanwhile is caught by the watch, which forgets the settled arm.
+        """
         cfg = self.config
-        if self._settled_s > self._last_show_s:
-            return  # nothing shown since the arm was last seen still
+        if self._settled_s > self._last_motion_show_s:
+            if self._settled_s <= self._last_show_s:
+                t_hold = self._last_show_s
+                stop = self.glove.shown[0] == self._gesture_for(Command.STOP)[0]
+                while self.glove.in_transition or (stop and self._now - t_hold < cfg.stop_hold_s):
+                    yield from self._step()
+            return
         t0 = self._now
         while True:
             yield from self._step()
@@ -416,7 +436,7 @@ class SimulatedOperator(GloveSource):
                     yield from self._stop("correction")
                 if goal.kind is GoalKind.MOVE:
                     assert target is not None
-                    yield from self._move(goal, target)
+                    yield from self._move(goal, target, self._onward(i, goal))
                 elif goal.kind is GoalKind.COMMAND:
                     yield from self._one_shot(i, goal)
                 elif goal.kind is GoalKind.RETURN:
@@ -433,14 +453,38 @@ class SimulatedOperator(GloveSource):
                     raise _GiveUp(f"{goal.name}: too many corrections") from None
 
     # -- moving ---------------------------------------------------------------------------------
-    def _move(self, goal: Goal, target: NDArray) -> _Steps:
+    def _onward(self, i: int, goal: Goal) -> tuple[int, float, str] | None:
+        """Where a rough ``goal`` may chain into the next goal's first jog: (axis, target,
+        subject) of that goal, if it moves to a fixed point (see :attr:`OperatorConfig.chain`)."""
+        cfg = self.config
+        nxt = self.task.goals[i + 1] if i + 1 < len(self.task.goals) else None
+        if (
+            not (cfg.chain and self.mode == "hold")
+            or goal.tol_m < cfg.chain_tol_m
+            or nxt is None
+            or nxt.kind is not GoalKind.MOVE
+            or nxt.ref == "here"
+        ):
+            return None
+        a = _AXES.index(nxt.axes[0])
+        target = self.scene.point(nxt.ref, self.start_pos_m, self.start_pos_m)
+        return a, float(target[a] + nxt.offset_m[a]), nxt.subject
+
+    def _move(
+        self, goal: Goal, target: NDArray, onward: tuple[int, float, str] | None = None
+    ) -> _Steps:
         for _ in range(3):
-            yield from self._fix_orientation()
+            if self._chained is None:  # a jog chained into this goal is under way: no stop
+                yield from self._fix_orientation()
             axes = [_AXES.index(a) for a in goal.axes]
             for k, a in enumerate(axes):
                 nxt = axes[k + 1] if k + 1 < len(axes) else None
-                then = None if nxt is None else (nxt, float(target[nxt]))
+                then = onward if nxt is None else (nxt, float(target[nxt]), goal.subject)
+                if then is not None and then[0] == a:
+                    then = None
                 yield from self._reach(a, float(target[a]), goal, then)
+            if self._chained is not None:
+                return  # on to the next goal's jog: the last axis stopped where it was aimed
             p = self._seen_pos(goal.subject)
             if all(
                 abs(p[_AXES.index(a)] - target[_AXES.index(a)]) <= goal.tol_m for a in goal.axes
@@ -467,10 +511,10 @@ class SimulatedOperator(GloveSource):
         raise _GiveUp("the tool's orientation could not be restored")
 
     def _reach(
-        self, axis: int, target: float, goal: Goal, then: tuple[int, float] | None = None
+        self, axis: int, target: float, goal: Goal, then: tuple[int, float, str] | None = None
     ) -> _Steps:
-        """Bring ``goal.subject`` to ``target`` along ``axis``; ``then``: the goal's next axis and
-        its target, which a long jog may chain into (:attr:`OperatorConfig.chain_axes`)."""
+        """Bring ``goal.subject`` to ``target`` along ``axis``; ``then``: the next axis, its
+        target and subject, which a long jog may chain into (:attr:`OperatorConfig.chain`)."""
         cfg = self.config
         chained, self._chained = self._chained, None
         if chained is not None and chained[0].axis == axis:
@@ -512,7 +556,7 @@ class SimulatedOperator(GloveSource):
         sign: int,
         target: float,
         subject: str,
-        then: tuple[int, float] | None = None,
+        then: tuple[int, float, str] | None = None,
         shown: tuple[Command, float, float] | None = None,
     ) -> _Steps:
         """Jog along ``axis`` until the target is near, then STOP (or chain into ``then``'s jog);
@@ -542,8 +586,8 @@ class SimulatedOperator(GloveSource):
                 v_stop = vv
                 break
         if then is not None and cfg.chain and self.mode == "hold":
-            b, target_b = then
-            e_b = target_b - float(self._seen_pos(subject)[b])
+            b, target_b, subject_b = then
+            e_b = target_b - float(self._seen_pos(subject_b)[b])
             if abs(e_b) > cfg.tap_threshold_m:
                 nxt = _TRANSLATION[(b, 1 if e_b > 0 else -1)]
                 t_next = self._now

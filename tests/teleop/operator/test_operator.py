@@ -149,3 +149,103 @@ def test_decisions_per_sample_holds_each_change():
     spots = [(0.0, None), (0.03, "G2"), (0.09, None)]
     t = np.array([0.0, 0.015, 0.03, 0.045, 0.09, 0.105])
     assert decisions_per_sample(t, spots) == [None, None, "G2", "G2", None, None]
+
+
+class _KinematicRobot:
+    """A hold-to-jog robot: a command is in force ``delay_s`` after it is shown (the hand's
+    transition and the spotter) until ``release_s`` after the next is shown (the hand leaves it);
+    it jogs at 0.1 m/s (no ramp), and VACUUM_ON grips the box when the TCP is at its top."""
+
+    def __init__(self, op, delay_s=0.5, release_s=0.1):
+        self.delay_s, self.release_s, self.t = delay_s, release_s, 0.0
+        self.pos = op.start_pos_m.copy()
+        self.attached = None
+        self.top = op.scene.point("box_medium.top", op.start_pos_m, op.start_pos_m)
+
+    def __call__(self, t, op):
+        k = max((j for j, (ts, _c) in enumerate(op.intents) if ts <= t - self.delay_s), default=-1)
+        cmd = op.intents[k][1] if k >= 0 else Command.NONE
+        if k + 1 < len(op.intents) and op.intents[k + 1][0] <= t - self.release_s:
+            cmd = Command.NONE  # the hand has left the gesture: a hold-to-jog command lapses
+        if cmd.is_translation:
+            self.pos[cmd.axis] += cmd.sign * 0.1 * (t - self.t)
+        if cmd is Command.VACUUM_ON and np.linalg.norm(self.pos - self.top) < 0.006:
+            self.attached = "box_medium"
+        if cmd is Command.VACUUM_OFF:
+            self.attached = None
+        self.t = t
+        return self.pos.copy(), cmd
+
+
+def _drive_kinematic(op, seconds):
+    robot = _KinematicRobot(op)
+    t_tick = 0.0
+    while op.glove.next_t_s < seconds and not op.finished:
+        while t_tick < op.glove.next_t_s:
+            t_tick += 0.01
+            pos, cmd = robot(t_tick, op)
+            op.listen(
+                TickState(
+                    round(t_tick / 0.01),
+                    t_tick,
+                    pos,
+                    op.start_quat_wxyz,
+                    JogStatus.OK,
+                    robot.attached,
+                    cmd,
+                )
+            )
+        try:
+            next(op)
+        except StopIteration:
+            break
+    return robot
+
+
+def _intents(op):
+    return [(t, c, k) for (t, c), k in zip(op.intents, op.intent_kinds, strict=True)]
+
+
+def test_after_a_one_shot_that_worked_the_next_jog_does_not_wait_for_the_still_arm(cell):
+    op = SimulatedOperator(
+        task_by_name("pick-place"), population([1], seed=0)[0], cell, CommandMap.paper(), seed=0
+    )
+    _drive_kinematic(op, 20.0)
+    seq = _intents(op)
+    k = next(j for j, (_t, c, _k) in enumerate(seq) if c is Command.VACUUM_ON)
+    t_grip, t_next = seq[k][0], seq[k + 1][0]
+    assert seq[k + 1][1] is Command.Z_PLUS  # lift: straight from the grip, no STOP between
+    # the grip is in force 0.5 s after it is shown and seen after the reaction delay; then the
+    # one-shot hold, and the lift at once: the arm was seen still before the grip and only a
+    # one-shot was shown since (the old operator waited >= 0.3 s more to see it still again)
+    seen = t_grip + 0.5 + op.reaction_s
+    assert t_next <= seen + op.config.one_shot_hold_s + 0.05
+
+
+def test_a_rough_goal_chains_into_the_next_goals_jog_and_a_tight_one_stops(cell):
+    op = SimulatedOperator(
+        task_by_name("pick-place"), population([1], seed=0)[0], cell, CommandMap.paper(), seed=0
+    )
+    _drive_kinematic(op, 40.0)
+    cmds = [c for _t, c, _k in _intents(op)]
+    goals = [e.text for e in op.events if e.kind == "goal"]
+    assert "start: carry" in goals
+    # lift (z, tol 0.02) goes straight into carry's first jog (y): no STOP between
+    k = cmds.index(Command.Z_PLUS, cmds.index(Command.VACUUM_ON))
+    assert cmds[k + 1] is Command.Y_PLUS
+    # carry (tol 0.008) is a tight goal: its last jog (x) ends with STOP before the lower
+    j = cmds.index(Command.X_MINUS, k)
+    assert cmds[j + 1] is Command.STOP
+    # no chaining when it is off
+    off = SimulatedOperator(
+        task_by_name("pick-place"),
+        population([1], seed=0)[0],
+        cell,
+        CommandMap.paper(),
+        seed=0,
+        config=OperatorConfig(chain_tol_m=1.0),
+    )
+    _drive_kinematic(off, 40.0)
+    cmds_off = [c for _t, c, _k in _intents(off)]
+    k = cmds_off.index(Command.Z_PLUS, cmds_off.index(Command.VACUUM_ON))
+    assert cmds_off[k + 1] is Command.STOP
