@@ -69,6 +69,19 @@ class GloveSource(abc.ABC):
     def _next_sample(self) -> GloveSample:
         """The next sample; raise ``StopIteration`` at the end of a finite stream."""
 
+    @property
+    def label(self) -> str | None:
+        """Ground truth: the class of the sample returned last (``None``: none, or unknown, as for
+        a real glove). Sources that know it (replay, the simulated glove) override this."""
+        return None
+
+    @property
+    def phase(self):  # -> glove.io.recording.Phase (imported here only when asked)
+        """Ground truth: the phase of the sample returned last (``Phase.UNKNOWN`` when unknown)."""
+        from glove.io.recording import Phase
+
+        return Phase.UNKNOWN
+
     def _close(self) -> None:  # noqa: B027 - optional hook, empty by default
         """Release resources (port, file). Called once."""
 

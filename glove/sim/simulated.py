@@ -236,7 +236,8 @@ class SimulatedGlove(GloveSource):
     """A :class:`GloveSource` streaming the samples of :func:`simulate_session`, one by one.
 
     The session is generated when the source is made (a 100-repetition test sequence takes about a
-    second); ``last_label`` / ``last_phase`` give the ground truth of the sample returned last.
+    second); :attr:`label` / :attr:`phase` (also ``last_label`` / ``last_phase``) give the ground
+    truth of the sample returned last, as for every source.
     """
 
     def __init__(
@@ -251,6 +252,14 @@ class SimulatedGlove(GloveSource):
 
     def __len__(self) -> int:
         return len(self.recording)
+
+    @property
+    def label(self) -> str | None:
+        return self.last_label
+
+    @property
+    def phase(self) -> Phase:
+        return self.last_phase
 
     def _next_sample(self) -> GloveSample:
         r = self.recording

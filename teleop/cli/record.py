@@ -9,10 +9,12 @@ from pathlib import Path
 from teleop.cli import common
 from teleop.cli.common import Progress, TaskFailed, UsageError, add_common, write_json
 
-HELP = "read a CyberGlove II over a serial port into a recording (.npz)"
+HELP = "read a CyberGlove II over a serial port (or any glove source) into a recording (.npz)"
 DESCRIPTION = (
     "Record a CyberGlove II stream (115200 baud) into a .npz recording with the raw bytes, the "
-    "calibrated angles, the button and the drop counters. Stops after --duration seconds of glove "
+    "calibrated angles, the button and the drop counters; --glove SOURCE records any source of "
+    "'run --glove' instead (sim[:SCRIPT], replay:FILE, a registered kind), with its ground truth "
+    "when the source has one (the simulated glove's labels). Stops after --duration seconds of glove "
     "time or --samples samples, on Ctrl-C or SIGTERM (both keep all recorded). The recording is "
     "flushed to OUT.npz.partial/ every --chunk samples, so even a killed process loses at most one "
     "chunk (recover with `glove-teleop info OUT.npz.partial --recover OUT.npz`). If the glove "
@@ -23,8 +25,13 @@ logger = logging.getLogger(__name__)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
-        "--port", required=True, help="serial port of the glove (/dev/ttyUSB0, COM3)"
+    which = parser.add_mutually_exclusive_group(required=True)
+    which.add_argument("--port", help="serial port of the glove (/dev/ttyUSB0, COM3)")
+    which.add_argument(
+        "--glove",
+        metavar="SOURCE",
+        help="any glove source instead (sim[:SCRIPT], replay:FILE, serial:PORT, a registered "
+        "kind; --user and --seed go to the simulated glove)",
     )
     parser.add_argument("--out", required=True, type=Path, help="recording to write (.npz)")
     parser.add_argument(
@@ -48,7 +55,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--user",
         type=int,
         metavar="ID",
-        help="user id stored with every sample (default: the recording writer's)",
+        help="user id stored with every sample (default: the recording writer's; with --glove "
+        "sim also the simulated user, default 1)",
+    )
+    parser.add_argument(
+        "--seed",
+        type=common.non_negative_int,
+        default=0,
+        help="--glove sim: the simulated glove's seed (default 0)",
     )
     parser.add_argument(
         "--timeout",
@@ -73,11 +87,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_common(parser, json_out=True)
 
 
+def _drops(glove) -> tuple[int, int]:
+    """(bytes, records) the source dropped: a serial glove counts them, other sources drop none."""
+    return int(getattr(glove, "dropped_bytes", 0)), int(getattr(glove, "dropped_records", 0))
+
+
 def run(args: argparse.Namespace) -> int:
     from glove.calibration import Calibration
-    from glove.cyberglove.driver import CyberGloveII
     from glove.errors import GloveError
     from glove.io.recording_writer import RecordingWriter, partial_dir
+    from glove.registry import SourceOptions, SourceSpecError, open_source
 
     out = args.out if args.out.suffix == ".npz" else args.out.with_name(args.out.name + ".npz")
     if not out.parent.is_dir():
@@ -91,10 +110,20 @@ def run(args: argparse.Namespace) -> int:
         )
     calibration = Calibration.load(args.calibration) if args.calibration else Calibration.default()
 
-    glove_options = {} if args.timeout is None else {"timeout_s": args.timeout}
-    glove = CyberGloveII(
-        args.port, calibration, period_s=args.period, n_samples=args.samples, **glove_options
+    spec = f"serial:{args.port}" if args.port is not None else args.glove
+    options = SourceOptions(
+        user=1 if args.user is None else args.user,
+        seed=args.seed,
+        calibration=args.calibration,
+        period_s=args.period,
+        timeout_s=args.timeout,
+        n_samples=args.samples,
     )
+    try:
+        glove = open_source(spec, options)
+    except SourceSpecError as exc:
+        raise UsageError(f"--glove {spec}: {exc.reason}") from None
+    serial = spec.partition(":")[0].lower() == "serial"
     writer_options = {
         k: v for k, v in (("user", args.user), ("chunk_samples", args.chunk)) if v is not None
     }
@@ -106,14 +135,18 @@ def run(args: argparse.Namespace) -> int:
         writer = RecordingWriter(
             out,
             calibration=calibration,
-            source=f"serial:{args.port}",
+            source=spec,
             period_s=glove.period_s,
             overwrite=args.force,
-            meta={
-                "device": "CyberGlove II",
-                "timeout_s": glove.timeout_s,
-                "commanded_period_s": args.period,
-            },
+            meta=(
+                {
+                    "device": "CyberGlove II",
+                    "timeout_s": getattr(glove, "timeout_s", None),
+                    "commanded_period_s": args.period,
+                }
+                if serial
+                else {"device": type(glove).__name__}
+            ),
             **writer_options,
         )
     except BaseException:
@@ -124,12 +157,20 @@ def run(args: argparse.Namespace) -> int:
             with common.sigterm_as_interrupt() as signals:
                 try:
                     for sample in glove:
-                        writer.append(sample, raw=glove.last_raw)
+                        writer.append(
+                            sample,
+                            raw=getattr(glove, "last_raw", None),
+                            label=getattr(glove, "label", None),
+                            phase=getattr(glove, "phase", 0),
+                        )
                         end_t = sample.t + glove.period_s
-                        writer.set_dropped(glove.dropped_bytes, glove.dropped_records)
-                        progress.update(note=f"t={sample.t:.2f} s dropped {glove.dropped_bytes} B")
+                        writer.set_dropped(*_drops(glove))
+                        progress.update(note=f"t={sample.t:.2f} s dropped {_drops(glove)[0]} B")
                         if args.duration is not None and end_t >= args.duration - 1e-9:
                             stopped_by = "duration"
+                            break
+                        if args.samples is not None and len(writer) >= args.samples:
+                            stopped_by = "samples"  # a source that does not count them itself
                             break
                     else:
                         stopped_by = "samples" if args.samples else "end"
@@ -138,7 +179,7 @@ def run(args: argparse.Namespace) -> int:
         except GloveError as exc:
             failure = exc
             stopped_by = "error"
-        writer.set_dropped(glove.dropped_bytes, glove.dropped_records)
+        writer.set_dropped(*_drops(glove))
     finally:
         glove.close()
         n = len(writer)
@@ -149,14 +190,16 @@ def run(args: argparse.Namespace) -> int:
         progress.done(f"{n} samples")
     if failure is not None and n == 0:
         raise failure
+    dropped_bytes, dropped_records = _drops(glove)
     summary = {
         "out": str(out),
         "port": args.port,
+        "glove": spec,
         "samples": n,
         "duration_s": end_t,
         "period_s": glove.period_s,
-        "dropped_bytes": glove.dropped_bytes,
-        "dropped_records": glove.dropped_records,
+        "dropped_bytes": dropped_bytes,
+        "dropped_records": dropped_records,
         "stopped_by": stopped_by,
         "error": None if failure is None else str(failure),
     }
@@ -164,8 +207,8 @@ def run(args: argparse.Namespace) -> int:
         write_json(args.json, summary)
     print(
         f"recorded {n} samples ({end_t:.3f} s of glove time) to {out}; "
-        f"dropped {glove.dropped_bytes} bytes, "
-        f"{glove.dropped_records} records"
+        f"dropped {dropped_bytes} bytes, "
+        f"{dropped_records} records"
         + ("; stopped by Ctrl-C" if stopped_by == "interrupt" else "")
         + ("; stopped by SIGTERM" if stopped_by == "sigterm" else "")
     )

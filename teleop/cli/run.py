@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from glove.registry import DEFAULT_SIM_GESTURES, gesture_list_text
 from teleop.cli import common, live
 from teleop.cli.common import TaskFailed, UsageError
 
@@ -15,11 +16,11 @@ if TYPE_CHECKING:  # pragma: no cover
     from teleop.session import SessionResult
 
 HELP = (
-    "the full pipeline: glove (sim, replay:FILE or serial:PORT) → spotter → commands → arm, "
+    "the full pipeline: glove (sim, replay:FILE, serial:PORT, ...) → spotter → commands → arm, "
     "recorded to Rerun"
 )
 
-DEFAULT_GESTURES = "rest 0.5; G2 on 0.6; G1 on 1.5; rest 0.5"
+DEFAULT_GESTURES = gesture_list_text(DEFAULT_SIM_GESTURES)
 """The default ``--glove sim`` operator: jog X+ (about 1 s with transitions and hold spread),
 then STOP."""
 
@@ -27,11 +28,12 @@ DESCRIPTION = (
     "Runs a glove stream through a trained spotter (--model), the command map (Table I unless "
     "--command-map) and the jogging controller on the MuJoCo cell. --glove sim plays a gesture "
     "list on the simulated glove (--gestures 'G3 on 1; G1 0.5', or --script NAME; default "
-    f"{DEFAULT_GESTURES!r}); replay:FILE replays a recording as fast as the CPU allows; "
-    "serial:PORT reads a CyberGlove II at its own pace (Ctrl-C ends it). The glove's sample clock "
-    "drives the 100 Hz control loop. Prints a one-line summary; --json writes the session result, "
-    "--rrd a Rerun recording; --spawn/--connect stream it to a Rerun viewer, --viewer mujoco "
-    "shows MuJoCo's viewer, --video renders an MP4."
+    f"{DEFAULT_GESTURES!r}; sim:NAME is --script NAME); replay:FILE replays a recording as fast "
+    "as the CPU allows; serial:PORT reads a CyberGlove II at its own pace (Ctrl-C ends it); any "
+    "other kind is one registered in glove.registry (docs/architecture.md). The glove's sample "
+    "clock drives the 100 Hz control loop. Prints a one-line summary; --json writes the session "
+    "result, --rrd a Rerun recording; --spawn/--connect stream it to a Rerun viewer, --viewer "
+    "mujoco shows MuJoCo's viewer, --video renders an MP4."
 )
 
 MAX_SIM_S = 600.0
@@ -85,7 +87,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--glove",
         required=True,
         metavar="SOURCE",
-        help="sim, replay:FILE (a recording) or serial:PORT (a CyberGlove II)",
+        help="sim[:SCRIPT] (the simulated glove), replay:FILE (a recording), serial:PORT (a "
+        "CyberGlove II) or any kind registered with glove.registry.register_source",
     )
     parser.add_argument(
         "--model", required=True, type=Path, metavar="MODEL", help="a spotter saved by 'train'"
@@ -132,22 +135,24 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _open_source(args: argparse.Namespace):
-    """The glove source named by ``--glove``."""
-    spec = args.glove
-    kind, _, rest = spec.partition(":")
-    kind = kind.lower()
-    if kind in ("replay", "serial") and not rest:
-        raise UsageError(
-            f"--glove {spec}: expected {kind}:{'FILE' if kind == 'replay' else 'PORT'}"
-        )
-    if kind != "sim" and (args.script is not None or args.gestures is not None):
-        raise UsageError("--script and --gestures are for --glove sim only")
-    if kind == "sim" and not rest:
-        from glove.sim.scripts import script_by_name, scripted
-        from glove.sim.simulated import SimulatedGlove, population
+    """The glove source named by ``--glove`` (:func:`glove.registry.open_source`)."""
+    from glove.registry import SourceOptions, SourceSpecError, open_source, source_kind
 
-        if args.script is not None:
-            script = script_by_name(args.script)
+    try:
+        kind = source_kind(args.glove.partition(":")[0].strip().lower())
+    except SourceSpecError as exc:
+        raise UsageError(f"--glove {args.glove}: {exc.reason}") from None
+    if kind.name != "sim" and (args.script is not None or args.gestures is not None):
+        raise UsageError("--script and --gestures are for --glove sim only")
+    script = None
+    if kind.name == "sim":
+        from glove.sim.scripts import script_by_name, scripted
+
+        named = args.glove.partition(":")[2]
+        if named and (args.script is not None or args.gestures is not None):
+            raise UsageError(f"--glove {args.glove} names its script: drop --script/--gestures")
+        if named or args.script is not None:
+            script = script_by_name(named or args.script)
         else:
             script = scripted(parse_gestures(args.gestures or DEFAULT_GESTURES), name="run")
         if script.nominal_duration_s > MAX_SIM_S:
@@ -155,19 +160,11 @@ def _open_source(args: argparse.Namespace):
                 f"--glove sim: the script lasts {script.nominal_duration_s:g} s, "
                 f"more than the {MAX_SIM_S:g} s accepted"
             )
-        user = population([args.user], seed=args.seed)[0]
-        return SimulatedGlove(script, user, seed=args.seed)
-    if kind == "replay":
-        from glove.io.replay import ReplaySource
-
-        if not Path(rest).is_file():
-            raise UsageError(f"--glove replay:{rest}: no such file")
-        return ReplaySource(rest)
-    if kind == "serial":
-        from glove.cyberglove.driver import CyberGloveII
-
-        return CyberGloveII(rest)
-    raise UsageError(f"--glove {spec}: expected sim, replay:FILE or serial:PORT")
+    spec = "sim" if kind.name == "sim" else args.glove
+    try:
+        return open_source(spec, SourceOptions(user=args.user, seed=args.seed, script=script))
+    except SourceSpecError as exc:
+        raise UsageError(f"--glove {args.glove}: {exc.reason}") from None
 
 
 def _tick(progress: common.Progress, total: int | None) -> None:

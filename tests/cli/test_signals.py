@@ -16,11 +16,8 @@ import pytest
 
 from glove.cyberglove.emulator import CyberGloveEmulator, default_raw
 from glove.io.recording import Recording
-from glove.sim.scripts import training_demonstrations
-from glove.sim.simulated import population, simulate_session
-from spotting.config import SpotterConfig
-from spotting.training.pipeline import train_spotter
 from teleop.recording import read_rrd
+from tests.support.models import g1_g2_model
 
 ROOT = Path(__file__).resolve().parents[2]
 KILL_AT_RECORDS = 150  # 2.25 s of glove time: past two 1 s flushes of the .rrd
@@ -29,12 +26,8 @@ PERIOD_S = 0.015
 
 @pytest.fixture(scope="module")
 def model(tmp_path_factory):
-    user = population([1], seed=0)[0]
-    demos = simulate_session(
-        training_demonstrations(("G1", "G2"), reps=6, rng=np.random.default_rng(1)), user, seed=1
-    )
-    spotter, _ = train_spotter([demos], SpotterConfig.ours(epochs=100))
-    return spotter.save(tmp_path_factory.mktemp("sig") / "model.npz")
+    """A spotter trained on G1 and G2 of simulated user 1."""
+    return g1_g2_model(tmp_path_factory.mktemp("sig") / "model.npz")
 
 
 def _cli(*args: str) -> subprocess.Popen:

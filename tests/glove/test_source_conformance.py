@@ -54,10 +54,25 @@ def _serial(tmp_path) -> GloveSource:
     return CyberGloveII(emu.port, n_samples=n, timeout_s=1.0)
 
 
+def _registry(kind: str, tmp_path) -> GloveSource:
+    from glove.registry import SourceOptions, open_source
+
+    if kind == "replay":
+        _replay(tmp_path)
+        src = open_source(f"replay:{tmp_path / 'conformance.npz'}")
+    else:
+        src = open_source("sim", SourceOptions(user=2, seed=3))
+    assert isinstance(src, GloveSource)
+    return src
+
+
 SOURCE_FACTORIES = [
     pytest.param(_replay, id="replay"),
     pytest.param(_serial, id="serial-emulator"),
     pytest.param(_simulated, id="simulated"),
+    # the registry's kinds, opened by name as `run --glove` and `record --glove` open them
+    pytest.param(lambda tmp_path: _registry("sim", tmp_path), id="registry-sim"),
+    pytest.param(lambda tmp_path: _registry("replay", tmp_path), id="registry-replay"),
     # --- more sources go here ---
 ]
 
@@ -108,6 +123,21 @@ def test_time_is_non_decreasing_and_spaced_about_one_period(factory, tmp_path):
     dt = np.diff(t)
     assert np.all(dt >= 0)
     assert np.median(dt) == pytest.approx(period, rel=0.05)
+
+
+def test_ground_truth_is_named_the_same_way_by_every_source(factory, tmp_path):
+    from glove.io.recording import Phase
+
+    with factory(tmp_path) as src:
+        assert src.label is None and src.phase is Phase.UNKNOWN  # nothing returned yet
+        labels = set()
+        for _ in src:
+            assert src.label is None or isinstance(src.label, str)
+            assert isinstance(src.phase, Phase)
+            labels.add(src.label)
+    # a source that knows its ground truth says so (a real glove does not)
+    if not isinstance(src, CyberGloveII):
+        assert labels - {None}, "the replay and simulated streams carry labels"
 
 
 def test_close_is_idempotent_and_iteration_after_close_raises(factory, tmp_path):
