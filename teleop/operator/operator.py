@@ -360,15 +360,16 @@ class SimulatedOperator(GloveSource):
 
         When nothing meant to move the arm was shown since it was last seen still (only STOP or a
         one-shot: SAVE_POSE, VACUUM), the person does not wait to see it still again; the hand
-        still arrives at its gesture, and a STOP is held its shortest hold. A motion nobody asked
-        for meanwhile is caught by the watch, which forgets the settled arm.
+        still arrives at its gesture, and a STOP is held its shortest hold once the hand is there.
+        A motion nobody asked for meanwhile is caught by the watch, which forgets the settled arm.
         """
         cfg = self.config
         if self._settled_s > self._last_motion_show_s:
             if self._settled_s <= self._last_show_s:
-                t_hold = self._last_show_s
                 stop = self.glove.shown[0] == self._gesture_for(Command.STOP)[0]
-                while self.glove.in_transition or (stop and self._now - t_hold < cfg.stop_hold_s):
+                while self.glove.in_transition or (
+                    stop and self._now < self.glove.transition_end_s + cfg.stop_hold_s - 1e-9
+                ):
                     yield from self._step()
             return
         t0 = self._now
