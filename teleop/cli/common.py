@@ -218,6 +218,21 @@ def _finite(obj):
     return obj
 
 
+def npz_out(path: Path, force: bool | None = None, option: str = "--out") -> Path:
+    """``path`` with ``.npz`` appended when missing, checked before any work: its folder exists,
+    and (unless ``force`` is None) it does not exist yet unless ``force``.
+
+    Raises:
+        UsageError: naming the option and the path.
+    """
+    out = path if path.suffix == ".npz" else path.with_name(path.name + ".npz")
+    if not out.parent.is_dir():
+        raise UsageError(f"{option} {out}: folder {out.parent} does not exist")
+    if force is not None and out.exists() and not force:
+        raise UsageError(f"{option} {out}: file exists; choose another name or pass --force")
+    return out
+
+
 def write_json(target: JsonTarget | str | os.PathLike[str], data: object) -> None:
     """Write ``data`` as JSON to a ``--json`` target, or to a file path (atomically)."""
     if not isinstance(target, JsonTarget):

@@ -29,6 +29,7 @@ SUBCOMMANDS = (
     "simulate",
     "info",
     "record",
+    "label",
     "train",
     "enroll",
     "evaluate",

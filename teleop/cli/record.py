@@ -13,12 +13,13 @@ HELP = "read a CyberGlove II over a serial port (or any glove source) into a rec
 DESCRIPTION = (
     "Record a CyberGlove II stream (115200 baud) into a .npz recording with the raw bytes, the "
     "calibrated angles, the button and the drop counters; --glove SOURCE records any source of "
-    "'run --glove' instead (sim[:SCRIPT], replay:FILE, a registered kind), with its ground truth "
-    "when the source has one (the simulated glove's labels). Stops after --duration seconds of glove "
-    "time or --samples samples, on Ctrl-C or SIGTERM (both keep all recorded). The recording is "
-    "flushed to OUT.npz.partial/ every --chunk samples, so even a killed process loses at most one "
-    "chunk (recover with `glove-teleop info OUT.npz.partial --recover OUT.npz`). If the glove "
-    "stops or fails mid-stream the samples so far are saved and the exit status is 1."
+    "'run --glove' instead (sim[:SCRIPT], replay:FILE, a registered kind), with its ground "
+    "truth when the source has one (the simulated glove's labels). Stops after --duration "
+    "seconds of glove time or --samples samples, on Ctrl-C or SIGTERM (both keep all "
+    "recorded). The recording is flushed to OUT.npz.partial/ every --chunk samples, so even a "
+    "killed process loses at most one chunk (recover with `glove-teleop info OUT.npz.partial "
+    "--recover OUT.npz`). If the glove stops or fails mid-stream the samples so far are saved "
+    "and the exit status is 1."
 )
 
 logger = logging.getLogger(__name__)
@@ -98,11 +99,7 @@ def run(args: argparse.Namespace) -> int:
     from glove.io.recording_writer import RecordingWriter, partial_dir
     from glove.registry import SourceOptions, SourceSpecError, open_source
 
-    out = args.out if args.out.suffix == ".npz" else args.out.with_name(args.out.name + ".npz")
-    if not out.parent.is_dir():
-        raise UsageError(f"--out {out}: folder {out.parent} does not exist")
-    if out.exists() and not args.force:
-        raise UsageError(f"--out {out}: file exists; choose another name or pass --force")
+    out = common.npz_out(args.out, args.force)
     if partial_dir(out).exists():
         raise UsageError(
             f"--out {out}: {partial_dir(out)} holds an interrupted recording; recover it with "

@@ -22,6 +22,12 @@ def files(small_spotter_files):
     return small_spotter_files
 
 
+def _intervals(tmp_path):
+    path = tmp_path / "iv.csv"
+    path.write_text("0.0,0.5,G1\n")
+    return path
+
+
 def _argv(name, files, tmp_path, population=None):
     """The command line of subcommand ``name`` without ``--json -``, and a word of its report."""
     model, test = str(files["model"]), str(files["test"])
@@ -45,6 +51,10 @@ def _argv(name, files, tmp_path, population=None):
             "enrolled",
         ),
         "info": ([test], "samples "),
+        "label": (
+            [test, "--intervals", str(_intervals(tmp_path)), "--out", str(tmp_path / "l.npz")],
+            "samples labelled",
+        ),
         "train": (
             ["--data", str(files["train"]), "--out", str(tmp_path / "m"), "--epochs", "5"],
             "trained ",
@@ -68,6 +78,7 @@ JSON_SUBCOMMANDS = (
     "simulate",
     "info",
     "record",
+    "label",
     "train",
     "evaluate",
     "reproduce",
