@@ -99,6 +99,8 @@ class SessionConfig:
         command_timeout_s: the watchdog: a gap between samples longer than this (on the sample
             clock, or on the wall clock for a live source) stops the arm and ends the session.
         max_stop_s: the longest a fault stop may tick before the session ends regardless.
+        rest_max_s: a session that ends normally (the source's end, ``duration_s``) sends STOP and
+            ticks until the arm is at rest, at most this long (then a fault stop).
         live: pace the loop by the wall clock and read the source on a thread (None: the
             source's ``live`` attribute, True for a serial glove). A replay or simulated source
             is never waited for.
@@ -108,6 +110,7 @@ class SessionConfig:
     tail_s: float = SAMPLE_PERIOD_S
     command_timeout_s: float = COMMAND_TIMEOUT_S
     max_stop_s: float = 0.5
+    rest_max_s: float = 2.0
     live: bool | None = None
 
     def __post_init__(self) -> None:
@@ -115,7 +118,7 @@ class SessionConfig:
             raise SessionError(
                 f"SessionConfig.live: expected True, False or None, got {self.live!r}"
             )
-        for name in ("control_period_s", "tail_s", "command_timeout_s", "max_stop_s"):
+        for name in ("control_period_s", "tail_s", "command_timeout_s", "max_stop_s", "rest_max_s"):
             v = getattr(self, name)
             if (
                 isinstance(v, bool)
@@ -303,10 +306,13 @@ class Session:
         A session runs once (its loop's clock and trace carry on otherwise). A source that raises
         or goes silent for longer than the command timeout, and Ctrl-C, brake the arm to a stop on
         its path (a fault stop) before the session ends; the result says how it ended. Any other
-        exception propagates after the same stop, with :attr:`result` set.
+        exception propagates after the same stop, with :attr:`result` set. A normal ending (the
+        source's end, ``duration_s``) sends STOP and runs the ticks until the arm is at rest
+        (:attr:`SessionConfig.rest_max_s`), so no session ends with the arm moving.
 
         Args:
-            duration_s: stop at this session time [s] (samples at or after it are not read).
+            duration_s: stop at this session time [s] (samples at or after it are not read; the
+                arm then comes to rest).
             progress: called with (samples done, total samples or None) after each sample.
         """
         if duration_s is not None:
@@ -324,6 +330,9 @@ class Session:
                 run.live()
             else:
                 run.replay()
+            if run.ended_by in (EndReason.END, EndReason.DURATION):
+                # every normal ending leaves the arm at rest, a latched jog or a cut one included
+                self.loop.come_to_rest(max_s=self.config.rest_max_s)
         except KeyboardInterrupt:
             log.info("session interrupted after %d samples", run.n)
             run.ended_by = EndReason.INTERRUPTED

@@ -13,6 +13,7 @@ one period, then the trace row, the recorder, and the listeners (each called wit
 
 from __future__ import annotations
 
+import logging
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -21,7 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from teleop.commands.command import Command
-from teleop.control.status import JogStatus
+from teleop.control.status import FAULTS, JogStatus
 from teleop.errors import ControlError
 from teleop.protocols import Controller, RobotCell, TickRecorder
 
@@ -34,6 +35,8 @@ __all__ = [
     "TickState",
     "Trace",
 ]
+
+log = logging.getLogger(__name__)
 
 CONTROL_PERIOD_S = 0.01
 """IK / control tick (100 Hz)."""
@@ -200,6 +203,26 @@ class ControlLoop:
         while done < n_max:
             if not self.controller.moving and self.cell.tcp_speed_mps() < STILL_SPEED_MPS:
                 break
+            self.tick()
+            done += 1
+        return done
+
+    def come_to_rest(self, *, max_s: float = 2.0) -> int:
+        """A normal ending: unless the arm is at rest already, STOP now (the controller's ordinary
+        ramp), then tick until it commands no motion and the TCP stands still, at most ``max_s``;
+        how many ticks ran. An arm still moving after ``max_s`` gets a fault stop (INTERRUPTED)."""
+        ctrl = self.controller
+        if ctrl.status in FAULTS:
+            return 0  # a fault stop has braked it already, and ignores commands
+        if not ctrl.moving and self.cell.tcp_speed_mps() < STILL_SPEED_MPS:
+            return 0
+        self.command(Command.STOP, self.s)
+        n_max = max(1, math.ceil(max_s / self.control_period_s - TIME_EPS_S))
+        done = 0
+        while self.controller.moving or self.cell.tcp_speed_mps() >= STILL_SPEED_MPS:
+            if done >= n_max:
+                log.warning("the arm did not come to rest in %.2f s: fault stop", max_s)
+                return done + self.fault_stop(JogStatus.INTERRUPTED)
             self.tick()
             done += 1
         return done

@@ -416,3 +416,32 @@ def test_a_session_runs_once():
     session.run()
     with pytest.raises(SessionError, match="a session runs once"):
         session.run()
+
+
+@pytest.mark.parametrize(
+    ("mode", "duration_s"),
+    [("latched", None), ("hold", 0.9)],
+    ids=["latched-jog-at-the-end-of-the-stream", "hold-to-jog-cut-by-duration"],
+)
+def test_a_normal_ending_leaves_the_arm_at_rest(mode, duration_s):
+    from teleop.control.config import JogMode
+    from teleop.control.loop import STILL_SPEED_MPS
+
+    cell = Cell()
+    ctrl = JogController(cell, JogConfig(mode=JogMode(mode)))
+    # X+ (G2 with the button) on every sample: the arm is at full jog speed when the stream ends
+    n = 80
+    session = Session(
+        ListSource(_samples(n)), FixedSpotter(["G2"] * n), CommandMap.paper(), ctrl, cell
+    )
+    result = session.run(duration_s)
+    assert result.ended_by == ("duration" if duration_s else "end")
+    assert result.command_runs == {"X+": 1}
+    speed = np.linalg.norm(np.diff(result.tcp_pos_m, axis=0), axis=1) / 0.01
+    assert speed.max() > 0.05  # it was jogging
+    assert cell.tcp_speed_mps() < STILL_SPEED_MPS and not ctrl.moving  # and ends at rest
+    assert speed[-1] < 2 * STILL_SPEED_MPS  # the last tick of the trace (a 10 ms difference)
+    last_sample_s = (n - 1) * SAMPLE_PERIOD_S if duration_s is None else duration_s
+    # an ordinary STOP ramp (0.5 s from 0.10 m/s) and the servos' catch-up, no fault stop
+    assert last_sample_s < result.sim_s < last_sample_s + SessionConfig().rest_max_s
+    assert not set(result.statuses_seen) & {"INTERRUPTED", "GLOVE_TIMEOUT", "GLOVE_LOST"}
