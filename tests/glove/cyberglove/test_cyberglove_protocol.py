@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from glove.cyberglove.protocol import (
@@ -176,6 +176,9 @@ def test_torn_records_are_dropped_and_every_whole_record_is_recovered(items, cut
     torn_bytes = 0
     for raw, status, tear, cut, garbage in items:
         if tear:
+            # garbage with a 0 where the torn record's terminator (or status) is due would complete
+            # it into a whole record (status 0: unplugged), which the glove cannot tell apart
+            assume(0 not in garbage[: record_length(True) - cut])
             prefix = encode_record(bytes(reversed(raw)), status)[:cut]
             stream += prefix
             torn_bytes += len(prefix)
