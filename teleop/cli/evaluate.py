@@ -16,6 +16,7 @@ from teleop.cli.common import (
     job_options_given,
     non_negative_int,
     positive_int,
+    printable,
     write_json,
 )
 
@@ -215,7 +216,7 @@ def _run_model(args: argparse.Namespace) -> int:
             lat_s = f"{lat:10.0f}" if isinstance(lat, (int, float)) and lat == lat else f"{'-':>10}"
             rr = c["rr"]
             print(
-                f"{g:>10} {c['occurrences']:5d} {c['correct']:5d} "
+                f"{printable(g, one_line=True):>10} {c['occurrences']:5d} {c['correct']:5d} "
                 f"{c['substitutions']:4d} {c['deletions']:4d} "
                 f"{rr if rr is None else format(rr, '7.1f'):>7} {lat_s}"
             )

@@ -8,7 +8,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from teleop.cli.common import UsageError, add_common, write_json
+from teleop.cli.common import UsageError, add_common, printable, write_json
 
 HELP = (
     "summarise a recording: samples, duration, period and jitter, classes, users, gaps, drops, "
@@ -199,7 +199,7 @@ def run(args: argparse.Namespace) -> int:
             raise UsageError(f"--recover {out}: file exists; choose another name")
         rec.save(out)
     summary = summarize(rec, args.file, partial)
-    print(format_summary(summary))
+    print(printable(format_summary(summary)))  # a header's strings are the file's, not ours
     if args.recover is not None:
         print(f"recovered  {len(rec)} samples written to {out}")
         summary["recovered_to"] = str(out)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from teleop.cli.common import UsageError, add_common, npz_out, write_json
+from teleop.cli.common import UsageError, add_common, npz_out, printable, write_json
 
 HELP = "label a recording from a CSV of (start_s, end_s, class[, phase]) intervals"
 DESCRIPTION = (
@@ -49,7 +49,7 @@ def run(args: argparse.Namespace) -> int:
         rec, intervals, nongestures=nongestures, where=str(args.file)
     )
     path = labelled.save(out)  # atomic: a failure leaves no half-written file
-    classes = ", ".join(f"{c} {k}" for c, k in report.per_class.items())
+    classes = printable(", ".join(f"{c} {k}" for c, k in report.per_class.items()), one_line=True)
     print(
         f"wrote {path}: {report.labelled} of {report.samples} samples labelled from "
         f"{report.intervals} intervals ({classes})"

@@ -18,7 +18,7 @@ import sys
 from collections.abc import Sequence
 from typing import NoReturn
 
-from teleop.cli.common import INPUT_ERRORS, TaskFailed, json_stdout
+from teleop.cli.common import INPUT_ERRORS, TaskFailed, json_stdout, printable
 
 DISTRIBUTION = "glove-teleop"
 """The distribution whose installed version ``--version`` prints."""
@@ -115,10 +115,12 @@ def main(argv: list[str] | None = None) -> int:
         with json_stdout(args):
             return int(args._run(args) or 0)
     except INPUT_ERRORS as exc:
-        print(f"glove-teleop {args.command}: error: {exc}", file=sys.stderr)
+        why = printable(exc, one_line=True)  # it may quote a file's text: one safe line
+        print(f"glove-teleop {args.command}: error: {why}", file=sys.stderr)
         return 2
     except TaskFailed as exc:
-        print(f"glove-teleop {args.command}: failed: {exc}", file=sys.stderr)
+        why = printable(exc, one_line=True)
+        print(f"glove-teleop {args.command}: failed: {why}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
         print(f"glove-teleop {args.command}: interrupted", file=sys.stderr)

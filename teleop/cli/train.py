@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from teleop.cli.common import Progress, UsageError, add_common, write_json
+from teleop.cli.common import Progress, UsageError, add_common, printable, write_json
 
 HELP = "train a spotter (both nets, filter settings) on labelled recordings and save it"
 DESCRIPTION = (
@@ -150,7 +150,8 @@ def run(args: argparse.Namespace) -> int:
         f"{sum(len(r) for r in recordings)} samples"
     )
     print(
-        f"  net 1: {len(summary.gesture_classes)} gestures ({', '.join(summary.gesture_classes)}), "
+        f"  net 1: {len(summary.gesture_classes)} gestures "
+        f"({printable(', '.join(summary.gesture_classes), one_line=True)}), "
         f"{summary.n_patterns_net1} patterns ({summary.n_negatives_net1} negatives), "
         f"{summary.net1.trainer} {summary.net1.epochs} epochs, loss {summary.net1.final_loss:.4g}, "
         f"{summary.net1.seconds:.2f} s"
