@@ -137,10 +137,11 @@ def viewing_hint(
     path = Path(rrd)
     path = path if path.is_absolute() else here / path
     file = _shell_path(path, here)
-    hint = f"open the recording with: {rerun} {file}"
+    # --bind: the viewer's servers listen on this machine only (Rerun's default is 0.0.0.0)
+    hint = f"open the recording with: {rerun} --bind 127.0.0.1 {file}"
     if not (has_display() if display is None else display):
         hint += (
-            f"; without a display: {rerun} --web-viewer {file} "
+            f"; without a display: {rerun} --web-viewer --bind 127.0.0.1 {file} "
             "(and open the http://127.0.0.1 address it prints in a browser)"
         )
     return hint

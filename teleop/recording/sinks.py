@@ -12,7 +12,12 @@ from __future__ import annotations
 
 import logging
 import os
+import socket
+import subprocess
+import sys
+import time
 import weakref
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -21,7 +26,15 @@ import rerun.blueprint as rrb
 
 from teleop.recording.errors import RecorderError
 
-__all__ = ["PARTIAL_SUFFIX", "SPAWN_PORT", "RecordingSinks", "ViewerTarget", "partial_path"]
+__all__ = [
+    "PARTIAL_SUFFIX",
+    "SPAWN_HOST",
+    "SPAWN_PORT",
+    "RecordingSinks",
+    "ViewerTarget",
+    "partial_path",
+    "spawn_viewer",
+]
 
 log = logging.getLogger(__name__)
 
@@ -30,6 +43,68 @@ PARTIAL_SUFFIX = ".partial"
 
 SPAWN_PORT = 9876
 """The port of a viewer started by ``--spawn`` (Rerun's default)."""
+SPAWN_HOST = "127.0.0.1"
+"""The address a viewer started by ``--spawn`` listens on: this machine only (Rerun's own spawn
+listens on every interface, which would open a teleop session's stream to the network)."""
+
+
+def _listening(host: str, port: int) -> bool:
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
+        sock.settimeout(0.2)
+        return sock.connect_ex((host, port)) == 0
+
+
+def spawn_viewer(
+    port: int = SPAWN_PORT,
+    *,
+    host: str = SPAWN_HOST,
+    rerun_argv: Sequence[str] | None = None,
+    timeout_s: float = 30.0,
+) -> subprocess.Popen | None:
+    """Start a native Rerun viewer that listens on ``host:port`` only, unless something listens
+    there already (a viewer left open: it is reused, as Rerun's own spawn does); wait until it
+    accepts connections. The viewer outlives this process (its own session), like Rerun's.
+
+    Args:
+        rerun_argv: how to run the viewer (default: this interpreter's ``-m rerun``).
+        timeout_s: the longest wait for it to listen (a generous bound: a loaded machine starts
+            a viewer slowly; nothing else depends on it).
+
+    Returns:
+        the viewer's process, or ``None`` when one was listening already.
+
+    Raises:
+        RecorderError: the viewer could not start, exited, or did not listen in time.
+    """
+    if _listening(host, port):
+        return None
+    argv = [*(rerun_argv or (sys.executable, "-m", "rerun"))]
+    argv += ["--bind", host, "--port", str(port), "--expect-data-soon"]
+    try:
+        proc = subprocess.Popen(
+            argv,
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            start_new_session=True,
+            env={**os.environ, "RERUN_APP_ONLY": "true"},
+        )
+    except OSError as exc:
+        raise RecorderError(f"--spawn: cannot start the Rerun viewer ({exc})") from None
+    deadline = time.monotonic() + timeout_s
+    while not _listening(host, port):
+        if proc.poll() is not None:
+            raise RecorderError(
+                f"--spawn: the Rerun viewer exited (status {proc.returncode}) before listening "
+                f"on {host}:{port}"
+            )
+        if time.monotonic() > deadline:
+            proc.kill()
+            raise RecorderError(
+                f"--spawn: the Rerun viewer did not listen on {host}:{port} within {timeout_s:g} s"
+            )
+        time.sleep(0.05)
+    return proc
 
 
 def partial_path(path: str | os.PathLike[str]) -> Path:
@@ -93,8 +168,8 @@ class RecordingSinks:
         if self.partial is not None:
             sinks.append(rr.FileSink(str(self.partial)))
         if viewer.spawn:
-            self.rec.spawn(port=SPAWN_PORT, connect=False)
-            sinks.append(rr.GrpcSink(f"rerun+http://127.0.0.1:{SPAWN_PORT}/proxy"))
+            spawn_viewer(SPAWN_PORT)
+            sinks.append(rr.GrpcSink(f"rerun+http://{SPAWN_HOST}:{SPAWN_PORT}/proxy"))
         if viewer.connect is not None:
             sinks.append(rr.GrpcSink(viewer.connect))
         # the default blueprint goes into the file (a Blueprint store) and to every viewer

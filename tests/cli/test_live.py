@@ -202,7 +202,7 @@ def test_the_hint_names_the_rerun_beside_the_interpreter_relative_to_the_cwd(tmp
     python = _fake_env(tmp_path)
     assert rerun_command(str(python), cwd=tmp_path) == ".venv/bin/rerun"
     hint = viewing_hint("out/demo.rrd", display=True, executable=str(python), cwd=tmp_path)
-    assert hint == "open the recording with: .venv/bin/rerun out/demo.rrd"
+    assert hint == "open the recording with: .venv/bin/rerun --bind 127.0.0.1 out/demo.rrd"
     # outside the cwd: the absolute path; in the bin folder itself: ./rerun, not a PATH lookup
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()
@@ -215,8 +215,10 @@ def test_without_a_display_the_hint_adds_the_web_viewer(tmp_path):
 
     python = _fake_env(tmp_path)
     hint = viewing_hint("out/demo.rrd", display=False, executable=str(python), cwd=tmp_path)
-    assert hint.startswith("open the recording with: .venv/bin/rerun out/demo.rrd; ")
-    assert ".venv/bin/rerun --web-viewer out/demo.rrd" in hint
+    assert hint.startswith(
+        "open the recording with: .venv/bin/rerun --bind 127.0.0.1 out/demo.rrd; "
+    )
+    assert ".venv/bin/rerun --web-viewer --bind 127.0.0.1 out/demo.rrd" in hint
 
 
 def test_without_a_rerun_beside_the_interpreter_the_hint_runs_the_module(tmp_path):
@@ -225,7 +227,9 @@ def test_without_a_rerun_beside_the_interpreter_the_hint_runs_the_module(tmp_pat
     python = _fake_env(tmp_path / "my env", with_rerun=False)
     assert rerun_command(str(python), cwd=tmp_path) == "'my env/.venv/bin/python' -m rerun"
     hint = viewing_hint(tmp_path / "a b.rrd", display=True, executable=str(python), cwd=tmp_path)
-    assert hint == "open the recording with: 'my env/.venv/bin/python' -m rerun 'a b.rrd'"
+    assert hint == (
+        "open the recording with: 'my env/.venv/bin/python' -m rerun --bind 127.0.0.1 'a b.rrd'"
+    )
 
 
 def test_the_hinted_command_runs_as_printed_without_the_venv_on_path(tmp_path):
@@ -241,5 +245,5 @@ def test_the_hinted_command_runs_as_printed_without_the_venv_on_path(tmp_path):
     assert done.returncode == 0 and "rerun" in done.stdout, done.stderr
     # the web viewer's flag is one the viewer knows
     helped = subprocess.run([*argv, "--help"], capture_output=True, text=True, env=env, timeout=60)
-    assert "--web-viewer" in helped.stdout
-    assert "--web-viewer" in viewing_hint("x.rrd", display=False)
+    assert "--web-viewer" in helped.stdout and "--bind" in helped.stdout
+    assert "--web-viewer --bind 127.0.0.1" in viewing_hint("x.rrd", display=False)
