@@ -45,7 +45,8 @@ def run_jobs(
       the order given.
     - ``jobs`` > 1, process backend: on ``min(jobs, len(args_list))`` worker processes, spawned
       (they inherit nothing but the environment), with ``OPENBLAS_NUM_THREADS=1`` set while they
-      start (restored afterwards), submitted in the order given.
+      start (restored afterwards), submitted in the order given. The workers die with this
+      process, however it ends (SIGKILL included: :func:`_die_with_parent`).
     - ``backend="ray"``: as Ray tasks (:func:`spotting.experiments.ray_backend.run_on_ray`), on a
       local Ray instance of ``jobs`` CPUs or on the cluster at ``ray_address``.
 
@@ -88,6 +89,8 @@ def _dispatch(
             with ProcessPoolExecutor(
                 max_workers=min(jobs, len(args_list)),
                 mp_context=multiprocessing.get_context("spawn"),
+                initializer=_die_with_parent,
+                initargs=(os.getpid(),),
             ) as pool:
                 futures = [pool.submit(fn, *a) for a in args_list]
                 for f in as_completed(futures):
@@ -97,3 +100,38 @@ def _dispatch(
                 os.environ.pop("OPENBLAS_NUM_THREADS", None)
             else:
                 os.environ["OPENBLAS_NUM_THREADS"] = old
+
+
+WATCH_PARENT_S = 0.5
+"""How often a worker checks that the process that started it is still there [s]."""
+
+
+def _die_with_parent(parent_pid: int) -> None:
+    """A pool worker's initializer: end this worker when its parent ends, so that a killed
+    ``reproduce`` or ``campaign`` leaves no worker running. On Linux the kernel sends SIGTERM the
+    moment the parent dies (``PR_SET_PDEATHSIG``); everywhere, a daemon thread checks the
+    parent's pid every :data:`WATCH_PARENT_S` and exits the worker when it changed."""
+    import os
+    import signal
+    import sys
+    import threading
+    import time
+
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(1, int(signal.SIGTERM), 0, 0, 0)  # PR_SET_PDEATHSIG = 1
+        except (OSError, AttributeError):  # pragma: no cover - the thread below still watches
+            pass
+    if os.getppid() != parent_pid:  # the parent died before the watch was set
+        os._exit(1)
+
+    def watch() -> None:
+        while True:
+            time.sleep(WATCH_PARENT_S)
+            if os.getppid() != parent_pid:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="watch-parent", daemon=True).start()
