@@ -186,26 +186,30 @@ def json_stdout(args: argparse.Namespace) -> Iterator[None]:
 
 @contextlib.contextmanager
 def sigterm_as_interrupt() -> Iterator[list[str]]:
-    """While the block runs, SIGTERM ends it as Ctrl-C does (a KeyboardInterrupt).
+    """While the block runs, SIGTERM and SIGHUP (a closed terminal or SSH session) end it as
+    Ctrl-C does (a KeyboardInterrupt), so every output is written as on Ctrl-C.
 
-    Yields a list that holds ``"SIGTERM"`` once one came, so a summary can say which signal ended
-    the work. Outside the main thread (no signal handlers there) it changes nothing.
+    Yields a list that holds the signal's name (``"SIGTERM"``, ``"SIGHUP"``) once one came, so a
+    summary can say which signal ended the work. Outside the main thread (no signal handlers
+    there) it changes nothing.
     """
     got: list[str] = []
 
     def handler(signum: int, frame: object) -> None:
-        got.append("SIGTERM")
+        got.append(signal.Signals(signum).name)
         raise KeyboardInterrupt
 
+    wanted = [signal.SIGTERM] + ([signal.SIGHUP] if hasattr(signal, "SIGHUP") else [])
     try:
-        old = signal.signal(signal.SIGTERM, handler)
+        old = {s: signal.signal(s, handler) for s in wanted}
     except ValueError:  # not the main thread
         yield got
         return
     try:
         yield got
     finally:
-        signal.signal(signal.SIGTERM, old)
+        for s, h in old.items():
+            signal.signal(s, h)
 
 
 def _finite(obj):

@@ -15,7 +15,7 @@ DESCRIPTION = (
     "calibrated angles, the button and the drop counters; --glove SOURCE records any source of "
     "'run --glove' instead (sim[:SCRIPT], replay:FILE, a registered kind), with its ground "
     "truth when the source has one (the simulated glove's labels). Stops after --duration "
-    "seconds of glove time or --samples samples, on Ctrl-C or SIGTERM (both keep all "
+    "seconds of glove time or --samples samples, on Ctrl-C, SIGTERM or SIGHUP (all keep all "
     "recorded). The recording is flushed to OUT.npz.partial/ every --chunk samples, so even a "
     "killed process loses at most one chunk (recover with `glove-teleop info OUT.npz.partial "
     "--recover OUT.npz`). If the glove stops or fails mid-stream the samples so far are saved "
@@ -172,7 +172,7 @@ def run(args: argparse.Namespace) -> int:
                     else:
                         stopped_by = "samples" if args.samples else "end"
                 except KeyboardInterrupt:
-                    stopped_by = "sigterm" if signals else "interrupt"
+                    stopped_by = signals[0].lower() if signals else "interrupt"
         except GloveError as exc:
             failure = exc
             stopped_by = "error"
@@ -207,7 +207,7 @@ def run(args: argparse.Namespace) -> int:
         f"dropped {dropped_bytes} bytes, "
         f"{dropped_records} records"
         + ("; stopped by Ctrl-C" if stopped_by == "interrupt" else "")
-        + ("; stopped by SIGTERM" if stopped_by == "sigterm" else "")
+        + (f"; stopped by {stopped_by.upper()}" if stopped_by in ("sigterm", "sighup") else "")
     )
     if failure is not None:
         raise TaskFailed(f"{failure}; kept the {n} samples recorded so far in {out}")

@@ -227,7 +227,7 @@ def run(args: argparse.Namespace) -> int:
             source.close()
     doc = result.to_json_dict()
     if signals and result.ended_by == EndReason.INTERRUPTED.value:
-        doc["ended_by"] = "sigterm"
+        doc["ended_by"] = signals[0].lower()  # "sigterm", "sighup"
     doc["glove"] = args.glove
     doc["model"] = str(args.model)
     doc["mode"] = config.mode.value

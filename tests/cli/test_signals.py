@@ -55,7 +55,7 @@ def _signal_after(emu: CyberGloveEmulator, proc: subprocess.Popen, sig: int) -> 
     return k
 
 
-SIGS = [("SIGINT", "interrupted"), ("SIGTERM", "sigterm")]
+SIGS = [("SIGINT", "interrupted"), ("SIGTERM", "sigterm"), ("SIGHUP", "sighup")]
 
 
 @pytest.mark.parametrize("name,ended_by", SIGS, ids=[s for s, _ in SIGS])
@@ -115,7 +115,9 @@ def test_run_killed_keeps_the_rrd_partial_readable_up_to_its_last_second(model, 
     assert float(kept["plots/tcp_pos_m"]["sim_time"][-1]) >= t_kept - 1.0
 
 
-@pytest.mark.parametrize("name,stopped_by", [("SIGINT", "interrupt"), ("SIGTERM", "sigterm")])
+@pytest.mark.parametrize(
+    "name,stopped_by", [("SIGINT", "interrupt"), ("SIGTERM", "sigterm"), ("SIGHUP", "sighup")]
+)
 def test_record_stopped_by_a_signal_keeps_every_sample(tmp_path, name, stopped_by):
     out, j = tmp_path / "rec.npz", tmp_path / "rec.json"
     with CyberGloveEmulator(default_raw(), realtime=True, loop=True) as emu:
