@@ -147,21 +147,49 @@ def run(args: argparse.Namespace) -> int:
         progress.update(1, f"{sim_s:.0f} s simulated")
 
     rrd = out / "demo.rrd"
-    result = run_demo(
-        task,
-        user,
-        spotter,
-        seed=args.seed,
-        mode=args.mode,
-        rrd=rrd,
-        progress=tick,
-        viewer=viewer,
-        extras_for=lambda cell: live.Extras(args, cell),
-        jog_speed_mps=args.speed,
-    )
+    # SIGTERM / SIGHUP stop the session as Ctrl-C does: the arm brakes, the recording and
+    # summary.json are written with what was done
+    signals: list[str] = []
+    try:
+        with common.sigterm_as_interrupt() as signals:
+            result = run_demo(
+                task,
+                user,
+                spotter,
+                seed=args.seed,
+                mode=args.mode,
+                rrd=rrd,
+                progress=tick,
+                viewer=viewer,
+                extras_for=lambda cell: live.Extras(args, cell),
+                jog_speed_mps=args.speed,
+            )
+    except KeyboardInterrupt:
+        # outside the session (its start, its scoring): no figures, but an honest summary
+        progress.done()
+        how = signals[0] if signals else "Ctrl-C"
+        common.write_json(
+            out / "summary.json",
+            {
+                "task": task.name,
+                "seed": args.seed,
+                "user": args.user,
+                "mode": args.mode,
+                "task_success": False,
+                "ended_by": how.lower() if signals else "interrupted",
+                "rrd": str(rrd) if rrd.is_file() else None,
+                "spotter": str(cache),
+                "wall_s": time.perf_counter() - wall0,
+            },
+        )
+        raise TaskFailed(
+            f"stopped by {how} outside the session; {out / 'summary.json'} says so"
+        ) from None
     progress.done()
     wall = time.perf_counter() - wall0
     doc = result.to_dict()
+    if signals and result.ended_by == "interrupted":
+        doc["ended_by"] = signals[0].lower()  # "sigterm", "sighup"
     doc["spotter_trained"] = trained
     doc["config"] = args.config if args.enroll is None else "enrolled"
     doc["enroll_k"] = args.enroll
@@ -190,6 +218,11 @@ def run(args: argparse.Namespace) -> int:
     if result.gave_up:
         lines.insert(1, f"  the operator gave up: {result.gave_up}")
     print("\n".join(lines))
+    if result.ended_by == "interrupted":
+        raise TaskFailed(
+            f"stopped by {(signals[0] if signals else 'Ctrl-C')} after {result.sim_s:.1f} s; the "
+            f"arm was braked and {out / 'summary.json'} holds what was done"
+        )
     if not result.task_success:
         raise TaskFailed(f"task {task.name} not done ({result.gave_up or 'see summary.json'})")
     return 0

@@ -243,6 +243,9 @@ class DemoResult:
     tcp_pos_m: np.ndarray = field(default_factory=lambda: np.empty((0, 3)), repr=False)
     truth: Recording | None = field(default=None, repr=False)
     """The operator's glove stream with its ground truth."""
+    ended_by: str = "end"
+    """How the session ended (:class:`teleop.session.EndReason`): ``end`` when the operator
+    finished, ``interrupted`` on Ctrl-C (or SIGTERM / SIGHUP in the CLI)."""
 
     def to_dict(self) -> dict:
         return {
@@ -262,6 +265,7 @@ class DemoResult:
             "reaction_s": self.reaction_s,
             "sim_s": self.sim_s,
             "session_wall_s": self.session_wall_s,
+            "ended_by": self.ended_by,
             "events": list(self.events),
         }
 
@@ -392,4 +396,5 @@ def run_demo(
         tick_t_s=result.tick_t_s,
         tcp_pos_m=result.tcp_pos_m,
         truth=truth,
+        ended_by=result.ended_by,
     )

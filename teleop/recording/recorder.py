@@ -163,7 +163,10 @@ class Recorder:
         exc: BaseException | None,
         tb: TracebackType | None,
     ) -> None:
-        self.close(discard=exc_type is not None)
+        # an interrupt (Ctrl-C, or SIGTERM / SIGHUP turned into one) keeps what was recorded: it
+        # is valid and it is the evidence of the run; any other error discards the file, which
+        # may be what failed (a full disk must not publish a truncated recording)
+        self.close(discard=exc_type is not None and not issubclass(exc_type, KeyboardInterrupt))
 
     @property
     def partial_path(self) -> Path | None:

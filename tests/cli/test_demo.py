@@ -150,3 +150,66 @@ def test_demo_enroll_1_does_the_pick_place_task(tmp_path):
     assert main([*argv, "--quiet"]) == 0
     doc = json.loads((out / "summary.json").read_text())
     assert doc["task_success"] and (out / "population.npz").is_file()
+
+
+@pytest.mark.parametrize("name", ["SIGTERM", "SIGHUP"])
+def test_a_signal_during_the_session_brakes_and_keeps_summary_and_recording(
+    tmp_path, name, monkeypatch, capsys
+):
+    import os
+    import signal
+
+    from teleop.operator import demo as demo_lib
+
+    real = demo_lib.run_demo
+
+    def run_demo(*a, progress, **k):
+        def tick(sim_s):
+            progress(sim_s)
+            if sim_s >= 5.0:  # the signal, 5 s into the session
+                os.kill(os.getpid(), getattr(signal, name))
+
+        return real(*a, progress=tick, **k)
+
+    monkeypatch.setattr(demo_lib, "run_demo", run_demo)
+    out = tmp_path / "d"
+    assert main(["demo", "--out", str(out), "--task", "poses"]) == 1
+    assert f"stopped by {name} after" in capsys.readouterr().err
+    doc = json.loads((out / "summary.json").read_text())
+    assert doc["ended_by"] == name.lower() and not doc["task_success"]
+    assert 5.0 <= doc["sim_s"] < 7.0  # braked at once (the poses task takes 27 s)
+    assert (out / "demo.rrd").is_file() and not (out / "demo.rrd.partial").exists()
+
+
+def test_a_real_sigterm_keeps_summary_and_recording(tmp_path):
+    """The signal from outside: in the session or just before it, both keep their outputs."""
+    import os
+    import signal
+    import time
+
+    root = Path(__file__).resolve().parents[2]
+    out = tmp_path / "d"
+    with open(tmp_path / "stderr.txt", "w") as err:
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "teleop.cli.main", "demo", "--out", str(out), "--task", "poses"],
+            cwd=root,
+            env={**os.environ, "PYTHONPATH": str(root)},
+            stdout=subprocess.PIPE,
+            stderr=err,
+            text=True,
+        )
+        try:
+            deadline = time.monotonic() + 300  # generous: a loaded machine trains slowly
+            while not (out / "demo.rrd.partial").exists():  # the recording is open
+                assert proc.poll() is None, (tmp_path / "stderr.txt").read_text()
+                assert time.monotonic() < deadline, "the session did not start"
+                time.sleep(0.02)
+            proc.send_signal(signal.SIGTERM)
+            stdout, _ = proc.communicate(timeout=300)
+        finally:
+            proc.kill()
+    assert proc.returncode == 1, stdout
+    assert "stopped by SIGTERM" in (tmp_path / "stderr.txt").read_text()
+    doc = json.loads((out / "summary.json").read_text())
+    assert doc["ended_by"] == "sigterm" and not doc["task_success"]
+    assert (out / "demo.rrd").is_file() and not (out / "demo.rrd.partial").exists()

@@ -75,6 +75,29 @@ def test_jog_writes_a_rerun_recording(tmp_path):
     assert any("command" in k for k in data) and any("status" in k for k in data)
 
 
+def test_jog_interrupted_keeps_the_recording_so_far(tmp_path, monkeypatch, capsys):
+    import teleop.control.script_runner as runner
+    from teleop.recording import read_rrd
+
+    real = runner.run_script
+
+    def run_script(entries, *, on_tick, **k):
+        def tick(i, n):
+            on_tick(i, n)
+            if i == 30:  # Ctrl-C 0.3 s into the script
+                raise KeyboardInterrupt
+
+        return real(entries, on_tick=tick, **k)
+
+    monkeypatch.setattr(runner, "run_script", run_script)
+    rrd = tmp_path / "jog.rrd"
+    assert main(["jog", "--commands", "Z+ 1; STOP 0.3", "--rrd", str(rrd), "--quiet"]) == 130
+    assert "interrupted" in capsys.readouterr().err
+    data = read_rrd(rrd)  # published, not deleted (it was, before)
+    tcp = next(v for k, v in data.items() if k.startswith("world/tcp"))
+    assert 20 <= len(tcp["sim_time"]) <= 31 and not (tmp_path / "jog.rrd.partial").exists()
+
+
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
