@@ -2,10 +2,10 @@
 
 :func:`measure_goals` returns the JSON keys the performance issue asks for: ``spot_latency_us``,
 ``spot_throughput_sps``, ``train_s`` (:mod:`teleop.bench_training`), ``realtime_factor``,
-``reproduce_wall_s``, ``demo``, ``cli_help_s`` and ``machine``. Every figure is a :class:`Goal`
-dict ``{value, target, better, passed, note}``; ``value`` is ``None`` when the figure was not
-measured (``--quick``, or no ``demo`` subcommand), and the note says why. :func:`missed` lists the
-figures that miss their target.
+``reproduce_wall_s``, ``demo``, ``campaign_30_wall_s``, ``cli_help_s`` and ``machine``. Every
+figure is a :class:`Goal` dict ``{value, target, better, passed, note}``; ``value`` is ``None``
+when the figure was not measured (``--quick``, or no ``demo`` subcommand), and the note says why.
+:func:`missed` lists the figures that miss their target.
 """
 
 from __future__ import annotations
@@ -242,6 +242,30 @@ def demo_run(quick: bool) -> dict[str, Goal]:
     }
 
 
+def campaign_wall(quick: bool) -> dict[str, Goal]:
+    """The closed-loop campaign's 30 report runs (seeds 1-10 x users 1-3, task ``all``, ``ours``,
+    2 workers), twice on one fresh cache: ``cold`` trains the 30 spotters too, ``cached`` is the
+    re-run after a change to the operator, controller or command map, which finds them cached."""
+    if quick:
+        return {
+            "cold": goal(None, None, Better.LOWER, "not run with --quick"),
+            "cached": goal(None, 180.0, Better.LOWER, "not run with --quick"),
+        }
+    from teleop.operator.campaign import CAMPAIGN_SEEDS, CAMPAIGN_USERS, run_campaign
+
+    walls = []
+    with tempfile.TemporaryDirectory() as d:
+        for _ in range(2):
+            t0 = time.perf_counter()
+            run_campaign(CAMPAIGN_SEEDS, CAMPAIGN_USERS, ("all",), cache=Path(d), jobs=2)
+            walls.append(time.perf_counter() - t0)
+    note = f"`glove-teleop campaign --jobs 2` (30 runs of task all, ours); load {_load():.2f}"
+    return {
+        "cold": goal(walls[0], None, Better.LOWER, note + "; the spotters trained in the run"),
+        "cached": goal(walls[1], 180.0, Better.LOWER, note + "; the spotters cached"),
+    }
+
+
 CLI_HELP_RUNS = 5
 """Runs of ``python -m teleop.cli --help`` whose median is ``cli_help_s`` (with ``--quick`` too:
 the whole figure costs about a second)."""
@@ -323,6 +347,8 @@ def measure_goals(
     out["reproduce_wall_s"] = reproduce_wall(quick, reproduce_s)
     say("demo")
     out["demo"] = demo_run(quick)
+    say("campaign")
+    out["campaign_30_wall_s"] = campaign_wall(quick)
     say("cli --help")
     out["cli_help_s"] = cli_help()
     return out

@@ -83,7 +83,10 @@ def test_run_stopped_by_a_signal_writes_the_json_and_the_final_rrd(model, tmp_pa
     assert k - 5 <= doc["samples"] <= k + 5
     assert r.is_file() and not Path(f"{r}.partial").exists()
     glove = read_rrd(r)["glove/angles_deg"]
-    assert len(glove["sample"]) == doc["samples"]  # every sample read is in the final .rrd
+    # every sample counted is in the final .rrd; the signal may land between the logging of a
+    # sample and its count (KeyboardInterrupt comes between any two bytecodes), so the .rrd can
+    # hold that one sample more (seen once in make test under load: 150 rows, 149 counted)
+    assert doc["samples"] <= len(glove["sample"]) <= doc["samples"] + 1
     print(f"{name} after {k} records: {doc['samples']} samples in the json and the .rrd")
 
 

@@ -167,6 +167,22 @@ def test_quick_leaves_the_demo_figures_null_with_the_reason():
     assert all(v["value"] is None and "--quick" in v["note"] for v in d.values())
 
 
+def test_the_campaign_figure_is_the_report_runs_cold_then_cached(monkeypatch):
+    import teleop.operator.campaign as campaign
+
+    assert all(v["value"] is None for v in bench_goals.campaign_wall(quick=True).values())
+    calls = []
+    monkeypatch.setattr(
+        campaign, "run_campaign", lambda seeds, users, tasks, **k: calls.append((seeds, users, k))
+    )
+    d = bench_goals.campaign_wall(quick=False)
+    assert len(calls) == 2 and calls[0] == calls[1]  # twice, on one cache
+    seeds, users, k = calls[0]
+    assert tuple(seeds) == tuple(range(1, 11)) and tuple(users) == (1, 2, 3) and k["jobs"] == 2
+    assert d["cached"]["target"] == 180.0 and d["cold"]["value"] >= 0
+    assert "cached" in d["cached"]["note"] and "trained" in d["cold"]["note"]
+
+
 @pytest.mark.slow  # a fresh demo in a subprocess, training included (~12 s of CPU)
 def test_the_demo_figures_come_from_a_real_fresh_demo():
     d = bench_goals.demo_run(quick=False)
