@@ -49,7 +49,7 @@ def test_pick_place_succeeds_writes_its_files_and_caches_the_spotter(tmp_path, c
     assert doc["spotter_trained"] and doc["seed"] == 0 and doc["user"] == 1
     assert (out / "demo.rrd").stat().st_size > 0 and (out / "spotter.npz").is_file()
     text = capsys.readouterr().out
-    assert "SUCCESS" in text and f"rerun {out / 'demo.rrd'}" in text
+    assert "SUCCESS" in text and f"rerun --bind 127.0.0.1 {out / 'demo.rrd'}" in text
     # issue 9's check of the recording, and issue 10's: it carries its blueprint
     rerun = Path(sys.executable).with_name("rerun")
     rrd = str(out / "demo.rrd")
