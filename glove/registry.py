@@ -29,12 +29,13 @@ import logging
 import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from importlib import metadata
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from glove.errors import GloveValueError
-from glove.source import GloveStream
+
+if TYPE_CHECKING:  # the command line imports this module to build its help: no numpy here
+    from glove.source import GloveStream
 
 __all__ = [
     "DEFAULT_SIM_GESTURES",
@@ -94,7 +95,7 @@ class SourceOptions:
     extra: dict[str, Any] = field(default_factory=dict)
 
 
-Factory = Callable[[str, SourceOptions], GloveStream]
+Factory = Callable[[str, SourceOptions], "GloveStream"]
 
 
 @dataclass(frozen=True)
@@ -170,6 +171,8 @@ def _read_entry_points() -> None:
     if _entry_points_read:
         return
     _entry_points_read = True
+    from importlib import metadata  # 40 ms: only when a kind is not known or all are listed
+
     for ep in metadata.entry_points(group=ENTRY_POINT_GROUP):
         if ep.name in _REGISTRY:
             continue
@@ -189,10 +192,11 @@ def _read_entry_points() -> None:
 
 
 def source_kinds() -> tuple[SourceKind, ...]:
-    """Every kind known now: the built-ins, those registered, those of installed entry points."""
+    """Every kind known now (the built-ins, those registered, those of installed entry points),
+    by name."""
     _register_builtins()
     _read_entry_points()
-    return tuple(_REGISTRY.values())
+    return tuple(_REGISTRY[k] for k in sorted(_REGISTRY))
 
 
 def source_kind(name: str) -> SourceKind:
@@ -207,7 +211,7 @@ def source_kind(name: str) -> SourceKind:
     try:
         return _REGISTRY[name]
     except KeyError:
-        known = ", ".join(k.usage for k in _REGISTRY.values())
+        known = ", ".join(_REGISTRY[k].usage for k in sorted(_REGISTRY))
         raise SourceSpecError(name, f"unknown kind; expected one of {known}") from None
 
 

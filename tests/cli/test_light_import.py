@@ -7,11 +7,11 @@ Speed itself is measured by the bench (``cli_help_s``), never asserted here.
 import subprocess
 import sys
 
-HEAVY = ("mujoco", "mink", "rerun", "numba", "daqp")
+HEAVY = ("mujoco", "mink", "rerun", "numba", "daqp", "numpy")
 """Libraries only a subcommand's ``run`` may import."""
 
 HEAVY_PROJECT = ("spotting.experiments", "spotting.training")
-"""Project packages (numpy, the trainers, the experiments) that only a ``run`` may import."""
+"""Project packages (the trainers, the experiments) that only a ``run`` may import."""
 
 BUILD_EVERY_PARSER = """
 import sys

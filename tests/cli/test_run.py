@@ -244,7 +244,11 @@ def test_a_serial_port_that_does_not_exist_exits_2(files, capsys):
 @pytest.mark.parametrize(
     ("glove", "extra", "msg"),
     [
-        ("usb", [], "--glove usb: unknown kind; expected one of sim[:SCRIPT], replay:FILE, serial"),
+        (
+            "usb",
+            [],
+            "--glove usb: unknown kind; expected one of replay:FILE, serial:PORT, sim[:SCRIPT]",
+        ),
         ("replay", [], "--glove replay: expected replay:FILE"),
         ("serial:", [], "--glove serial:: expected serial:PORT"),
         (

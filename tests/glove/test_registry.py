@@ -80,7 +80,7 @@ def test_the_built_in_kinds_open_by_name(tmp_path):
 @pytest.mark.parametrize(
     ("spec", "reason"),
     [
-        ("usb", "unknown kind; expected one of sim[:SCRIPT], replay:FILE, serial:PORT"),
+        ("usb", "unknown kind; expected one of replay:FILE, serial:PORT, sim[:SCRIPT]"),
         ("replay", "expected replay:FILE"),
         ("serial:", "expected serial:PORT"),
         ("replay:/no/such.npz", "no such file"),
@@ -138,7 +138,7 @@ def test_an_installed_package_registers_through_an_entry_point(monkeypatch):
     def entry_points(group=None):
         return [ep] if group == registry.ENTRY_POINT_GROUP else []
 
-    monkeypatch.setattr(registry.metadata, "entry_points", entry_points)
+    monkeypatch.setattr(metadata, "entry_points", entry_points)
     monkeypatch.setattr(registry, "_entry_points_read", False)
     try:
         kind = registry.source_kind("epglove")
