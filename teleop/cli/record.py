@@ -105,9 +105,10 @@ def run(args: argparse.Namespace) -> int:
             f"--out {out}: {partial_dir(out)} holds an interrupted recording; recover it with "
             f"`glove-teleop info {partial_dir(out)} --recover OUT.npz` or remove it"
         )
-    calibration = Calibration.load(args.calibration) if args.calibration else Calibration.default()
-
     spec = f"serial:{args.port}" if args.port is not None else args.glove
+    serial = spec.partition(":")[0].strip().lower() == "serial"
+    if args.calibration is not None and not serial:
+        raise UsageError(f"--calibration is for a serial glove, not --glove {spec}")
     options = SourceOptions(
         user=1 if args.user is None else args.user,
         seed=args.seed,
@@ -120,7 +121,8 @@ def run(args: argparse.Namespace) -> int:
         glove = open_source(spec, options)
     except SourceSpecError as exc:
         raise UsageError(f"--glove {spec}: {exc.reason}") from None
-    serial = spec.partition(":")[0].lower() == "serial"
+    # the calibration the source converts with (the serial glove loaded --calibration once)
+    calibration = getattr(glove, "calibration", None) or Calibration.default()
     writer_options = {
         k: v for k, v in (("user", args.user), ("chunk_samples", args.chunk)) if v is not None
     }

@@ -370,3 +370,13 @@ def test_a_killed_recording_is_recovered_from_its_partial_folder(tmp_path, capsy
     assert len(rec) >= 60 and len(rec) % 20 == 0
     assert np.array_equal(rec.raw, raw[: len(rec)])
     assert "(recovered from an interrupted recording)" in capsys.readouterr().out
+
+
+def test_calibration_is_refused_for_a_source_that_is_not_a_serial_glove(tmp_path, capsys):
+    cal = tmp_path / "cal.json"
+    cal.write_text("{}")
+    out = tmp_path / "r.npz"
+    rc = main(["record", "--glove", "sim", "--calibration", str(cal), "--out", str(out)])
+    err = capsys.readouterr().err
+    assert rc == 2 and "--calibration is for a serial glove, not --glove sim" in err
+    assert not out.exists()
