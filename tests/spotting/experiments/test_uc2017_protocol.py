@@ -114,8 +114,9 @@ def test_open_set_needs_three_users(tmp_path):
 
 @pytest.fixture(scope="module")
 def real_table():
-    """The protocol on the shipped UC2017 data, ks 1, 3, 5 (about 8 minutes of CPU)."""
-    return evaluate_protocol(load_uc2017(default_path()), ProtocolSettings(ks=(1, 3, 5)))
+    """The protocol on the shipped UC2017 data at the two ks the targets name, 1 and 5 (k = 3 is
+    in docs/spotting.md's table, from ``python -m spotting.experiments.uc2017_protocol``)."""
+    return evaluate_protocol(load_uc2017(default_path()), ProtocolSettings(ks=(1, 5)))
 
 
 @pytest.mark.slow
