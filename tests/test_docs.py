@@ -50,3 +50,121 @@ def test_the_module_map_in_the_architecture_is_current():
     assert modules(current) == modules(mod.module_map()), (
         "run: .venv/bin/python scripts/module_map.py --write"
     )
+
+
+# Every shell block is run by tests/test_docs_blocks.py (slow) or says why not
+# (tests/support/doc_blocks.py describes the markers).
+
+
+def test_every_shell_block_is_marked_run_or_skip_with_a_reason():
+    from tests.support.doc_blocks import DOCS, doc_blocks
+
+    problems = []
+    for doc in DOCS:
+        blocks, stray = doc_blocks(doc)
+        problems += stray
+        for b in blocks:
+            if b.marker_error:
+                problems.append(f"{b.where}: {b.marker_error}")
+            elif b.is_shell and b.marker is None:
+                problems.append(
+                    f"{b.where}: a shell block without '<!-- docs-test: run -->' or "
+                    "'<!-- docs-test: skip (reason: WHY) -->' on the line before its fence"
+                )
+            elif not b.is_shell and b.marker is not None:
+                problems.append(f"{b.where}: a docs-test marker on a block that is not shell")
+    assert problems == [], "\n".join(problems)
+
+
+def test_the_docs_have_shell_blocks_that_run():
+    from tests.support.doc_blocks import shell_blocks
+
+    blocks = shell_blocks()
+    runs = [b for b in blocks if b.marker is not None and b.marker.action == "run"]
+    assert len(blocks) >= 20 and len(runs) >= 8, [b.where for b in blocks]
+
+
+@pytest.mark.parametrize(
+    ("body", "says"),
+    [
+        ("skip", "with a reason"),
+        ("skip (reason:   )", "with a reason"),
+        ("skip because slow", "with a reason"),
+        ("walk", "expected 'run' or 'skip"),
+        ('run, expect "x"', "expected ', key: \"value\"'"),
+        ('run, wants: "x"', "unknown option 'wants'"),
+        ('run, timeout: "soon"', "timeout must be seconds"),
+        ('run, serve: "python -m emu"', "'serve' and 'port' go together"),
+        ('run, expect-re: "(unclosed"', "bad regular expression"),
+        ("run, timeout: 5, timeout: 6", "option 'timeout' given twice"),
+    ],
+)
+def test_a_bad_marker_is_refused_saying_what_was_expected(body, says):
+    from tests.support.doc_blocks import MarkerError, parse_marker
+
+    with pytest.raises(MarkerError, match=re.escape(says)):
+        parse_marker(body)
+
+
+def test_a_marker_gives_its_reason_checks_and_timeout():
+    from tests.support.doc_blocks import parse_marker
+
+    assert parse_marker("skip (reason: needs a glove (a real one))").reason == (
+        "needs a glove (a real one)"
+    )
+    m = parse_marker(
+        r'run, expect: "a \"b\"", expect: "c, d", expect-re: "\d+ s", ignore: "[\d.]+ s wall", '
+        'timeout: 90, serve: "python -m emu", port: "/dev/pts/3"'
+    )
+    assert m.action == "run" and m.expects == ('a "b"', "c, d")
+    assert m.expect_res == (r"\d+ s",) and m.ignores == (r"[\d.]+ s wall",)
+    assert (m.timeout_s, m.serve, m.port) == (90.0, "python -m emu", "/dev/pts/3")
+
+
+def test_blocks_are_found_with_their_marker_and_untagged_commands_count_as_shell(tmp_path):
+    from tests.support.doc_blocks import doc_blocks
+
+    doc = tmp_path / "probe.md"
+    text = (
+        "<!-- docs-test: run -->\n```sh\nglove-teleop --version\n```\n\n"
+        "```\n$ glove-teleop info x.npz\nfile x.npz\n```\n\n"
+        "```\n glove ──▶ spotter\n```\n\n"
+        "- a list\n\n  <!-- docs-test: skip (reason: shown, not run) -->\n  ```console\n"
+        "  $ make test\n  ```\n\n<!-- docs-test: run -->\ntext, not a fence\n"
+    )
+    doc.write_text(text, encoding="utf-8")
+    blocks, stray = doc_blocks(doc)
+    assert [(b.line, b.lang, b.is_shell) for b in blocks] == [
+        (2, "sh", True),
+        (6, "", True),
+        (11, "", False),
+        (18, "console", True),
+    ]
+    assert blocks[0].marker is not None and blocks[0].marker.action == "run"
+    assert blocks[1].marker is None
+    assert blocks[3].marker is not None and blocks[3].marker.reason == "shown, not run"
+    assert blocks[3].code == "$ make test\n"
+    assert stray == [f"{doc}:22: a docs-test marker not before a fence"]
+
+
+def test_a_console_transcript_splits_into_commands_and_their_output():
+    from tests.support.doc_blocks import Command, transcript
+
+    code = "$ a --x \\\n    --y\n$ b\nline 1\n\nline 2\n"
+    assert transcript(code) == [
+        Command("a --x \\\n    --y"),
+        Command("b", ("line 1", "", "line 2")),
+    ]
+
+
+def test_the_readme_session_is_the_run_transcript_that_runs():
+    """README's session block is skipped as the same commands as robot-cell.md's transcript."""
+    from tests.support.doc_blocks import ROOT, doc_blocks, transcript
+
+    def first(doc: str, needle: str):
+        return next(b for b in doc_blocks(ROOT / doc)[0] if needle in b.code)
+
+    readme = first("README.md", "glove-teleop run --glove sim")
+    cell = first("docs/robot-cell.md", "$ glove-teleop run --glove sim")
+    assert cell.marker is not None and cell.marker.action == "run"
+    assert readme.code.splitlines() == [c.text for c in transcript(cell.code)]
