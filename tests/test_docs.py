@@ -168,3 +168,46 @@ def test_the_readme_session_is_the_run_transcript_that_runs():
     cell = first("docs/robot-cell.md", "$ glove-teleop run --glove sim")
     assert cell.marker is not None and cell.marker.action == "run"
     assert readme.code.splitlines() == [c.text for c in transcript(cell.code)]
+
+
+# The synopsis in docs/glove-and-simulator.md names its values; these stand in for them.
+PLACEHOLDERS = {"S": "1", "N": "1", "ID": "1"}
+
+
+def _glove_teleop_lines(code: str) -> list[list[str]]:
+    """The argument lists of the ``glove-teleop`` command lines of a shell block."""
+    import shlex
+
+    code = re.sub(r"\\\n", " ", code)
+    variables = dict(re.findall(r"^(\w+)=(\S+)$", code, flags=re.M))
+    argvs = []
+    for line in code.splitlines():
+        line = re.sub(r"^\$ ", "", line.strip())
+        line = re.sub(r"^\.venv/bin/", "", line)
+        if not line.startswith("glove-teleop "):
+            continue
+        line = re.sub(r"\[([^\]]*)\]", r"\1", line)  # a synopsis: its optional parts too
+        line = re.sub(r"\$(\w+)", lambda m: variables.get(m[1], m[0]), line)
+        argv = shlex.split(line, comments=True)[1:]
+        argvs.append([PLACEHOLDERS.get(a, a) for a in argv])
+    return argvs
+
+
+def test_every_glove_teleop_command_in_the_docs_parses_run_or_skipped(capsys):
+    """Skipped blocks are not run, but their options are the command line's own."""
+    from teleop.cli.main import build_parser
+    from tests.support.doc_blocks import shell_blocks
+
+    parser = build_parser()
+    bad, seen = [], 0
+    for block in shell_blocks():
+        for argv in _glove_teleop_lines(block.code):
+            seen += 1
+            try:
+                parser.parse_args(argv)
+            except SystemExit:
+                err = capsys.readouterr().err.strip().splitlines()
+                bad.append(
+                    f"{block.where}: glove-teleop {' '.join(argv)}: {err[-1] if err else ''}"
+                )
+    assert bad == [] and seen >= 30, "\n".join(bad)
