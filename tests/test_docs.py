@@ -211,3 +211,16 @@ def test_every_glove_teleop_command_in_the_docs_parses_run_or_skipped(capsys):
                     f"{block.where}: glove-teleop {' '.join(argv)}: {err[-1] if err else ''}"
                 )
     assert bad == [] and seen >= 30, "\n".join(bad)
+
+
+def test_every_make_target_the_docs_run_is_in_the_makefile():
+    from tests.support.doc_blocks import shell_blocks
+
+    makefile = (ROOT / "Makefile").read_text(encoding="utf-8")
+    targets = set(re.findall(r"^([\w-]+):", makefile, flags=re.M))
+    named = {
+        (b.where, t)
+        for b in shell_blocks()
+        for t in re.findall(r"^(?:\$ )?make ([\w-]+)", b.code, flags=re.M)
+    }
+    assert len(named) >= 5 and {n for n in named if n[1] not in targets} == set()
