@@ -11,7 +11,7 @@ comment that Markdown renders as nothing:
   ``expect`` (text the output must hold; repeatable), ``expect-re`` (a regular expression it must
   match; repeatable), ``ignore`` (a regular expression for what differs from run to run, such as
   a wall time: blanked in the output and in the block's shown output before they are compared;
-  repeatable), ``timeout`` (seconds, default 60), and ``serve`` with ``port``: a command started
+  repeatable), ``timeout`` (seconds, default 120), and ``serve`` with ``port``: a command started
   before the block that prints a port on its first line (the glove emulator), whose port replaces
   the block's ``port`` text.
 
@@ -23,7 +23,7 @@ equal the command's standard output line for line (a command shown without outpu
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -31,7 +31,7 @@ DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 
 SHELL_LANGS = frozenset({"sh", "bash", "shell", "console", "zsh"})
 COMMAND_WORDS = ("glove-teleop", "python", "python3", "make", "bash", "rerun", "pip", ".venv/")
-DEFAULT_TIMEOUT_S = 60.0
+DEFAULT_TIMEOUT_S = 120.0  # a safety net, not a figure: most blocks take 4-30 s on 2 loaded cores
 OPTIONS = frozenset({"expect", "expect-re", "ignore", "timeout", "serve", "port"})
 
 FENCE = re.compile(r"^(\s*)```(\S*)\s*$")
@@ -92,7 +92,7 @@ class Command:
     """A command of a ``console`` transcript and the output lines shown under it."""
 
     text: str
-    output: tuple[str, ...] = field(default=())
+    output: tuple[str, ...] = ()
 
 
 def parse_marker(body: str) -> Marker:
