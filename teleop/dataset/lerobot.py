@@ -9,19 +9,26 @@ The layout, as LeRobot (huggingface/lerobot, ``src/lerobot/datasets``: ``utils.p
     OUT/meta/episodes/chunk-000/file-000.parquet    one row per episode: length, tasks, offsets
     OUT/data/chunk-000/file-000.parquet             one row per frame, many episodes per file
     OUT/meta/teleop.json                            this project's extras (vocabularies, sources)
+    OUT/videos/observation.images.CAM/chunk-000/file-000.mp4   with a camera: one frame per row
 
 One frame per control tick (100 Hz, ``fps`` 100): the tick is where an action is applied, and
 the glove's 66.7 Hz is not a whole number of frames per second, which ``fps`` must be. Frame ``k``
 of an episode holds the robot at the start of tick ``k + 1`` (``observation.*``) and what that
 tick did (``action``: the joint targets sent to the position servos, then the suction), so the
-actions replayed through a fresh cell give the recorded TCP path. No camera frames (``video_path``
-is null). Needs pyarrow (the ``[dataset]`` extra); docs/datasets.md has the columns.
+actions replayed through a fresh cell give the recorded TCP path. Camera frames are optional
+(``camera``): the feature ``observation.images.<camera>`` (dtype ``video``), rendered from the
+episode by replaying its actions (:mod:`teleop.dataset.camera_frames`), one frame per row at the
+dataset's fps, the episodes one after another in MP4 files (H.264, needs the ``[video]`` extra);
+without one ``video_path`` is null. Needs pyarrow (the ``[dataset]`` extra); docs/datasets.md has
+the columns.
 """
 
 from __future__ import annotations
 
 import json
-from collections.abc import Sequence
+import os
+import shutil
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -33,7 +40,7 @@ from glove.atomic import atomic_write
 from teleop.dataset.episode import Episode, EpisodeError
 
 if TYPE_CHECKING:  # pragma: no cover
-    pass
+    from teleop.dataset.camera_frames import DatasetCamera
 
 __all__ = [
     "CHUNKS_SIZE",
@@ -42,6 +49,9 @@ __all__ = [
     "DATA_PATH",
     "EPISODES_PATH",
     "QUANTILES",
+    "VIDEO_CODEC",
+    "VIDEO_KEYFRAME_INTERVAL",
+    "VIDEO_PATH",
     "DatasetSummary",
     "read_frames",
     "require_pyarrow",
@@ -54,9 +64,16 @@ CHUNKS_SIZE = 1000
 DATA_FILES_SIZE_MB = 100
 """A data file is closed when the next episode would take it past this (LeRobot's default)."""
 VIDEO_FILES_SIZE_MB = 200
+"""A video file is closed when it has passed this (LeRobot's default)."""
 DATA_PATH = "data/chunk-{chunk_index:03d}/file-{file_index:03d}.parquet"
 EPISODES_PATH = "meta/episodes/chunk-{chunk_index:03d}/file-{file_index:03d}.parquet"
 TASKS_PATH = "meta/tasks.parquet"
+VIDEO_PATH = "videos/{video_key}/chunk-{chunk_index:03d}/file-{file_index:03d}.mp4"
+"""LeRobot's ``DEFAULT_VIDEO_PATH``."""
+VIDEO_CODEC = "h264"
+"""The codec of the videos (x264, yuv420p), as ``video.codec`` names it."""
+VIDEO_KEYFRAME_INTERVAL = 10
+"""Frames between key frames: a reader seeking any frame decodes at most 9 others first."""
 QUANTILES = (0.01, 0.10, 0.50, 0.90, 0.99)
 """The quantiles of ``stats.json`` (``q01`` ... ``q99``), LeRobot's ``DEFAULT_QUANTILES``."""
 
@@ -89,6 +106,8 @@ class DatasetSummary:
     tasks: list[str]
     fps: int
     bytes: int
+    videos: dict[str, dict[str, Any]] | None = None
+    """Per video feature: ``files``, ``frames``, ``bytes``, ``width``, ``height``."""
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -98,7 +117,27 @@ class DatasetSummary:
             "tasks": list(self.tasks),
             "fps": self.fps,
             "bytes": self.bytes,
+            "videos": self.videos,
         }
+
+
+def _video_feature(camera: DatasetCamera, fps: int) -> dict[str, Any]:
+    """A camera's feature, with the ``info`` block LeRobot's ``get_video_info`` writes."""
+    return {
+        "dtype": "video",
+        "shape": [camera.height, camera.width, 3],
+        "names": ["height", "width", "channels"],
+        "info": {
+            "video.height": camera.height,
+            "video.width": camera.width,
+            "video.codec": VIDEO_CODEC,
+            "video.pix_fmt": "yuv420p",
+            "video.is_depth_map": False,
+            "video.fps": fps,
+            "video.channels": 3,
+            "has_audio": False,
+        },
+    }
 
 
 def _features(ep: Episode) -> dict[str, dict[str, Any]]:
@@ -246,18 +285,31 @@ def write_lerobot_dataset(
     out: str | Path,
     *,
     extras: dict[str, Any] | None = None,
+    camera: DatasetCamera | None = None,
+    progress: Callable[[int], None] | None = None,
 ) -> DatasetSummary:
     """Write ``episodes`` as a LeRobot v3.0 dataset in folder ``out`` (new, or empty).
 
     All episodes must be of one robot (its joints) and one control period. ``extras`` go into
-    ``meta/teleop.json`` beside the vocabularies.
+    ``meta/teleop.json`` beside the vocabularies. With ``camera``, each episode is rendered from
+    that model camera (:func:`~teleop.dataset.camera_frames.episode_frames`) into the videos, one
+    frame per row. ``progress(k)`` is called after episode ``k`` is written. A write that fails
+    leaves no dataset: what it wrote is removed.
 
     Raises:
         DatasetError: no pyarrow, no episodes, episodes that do not fit together, ``out`` not
             empty.
+        EpisodeError: with ``camera``, an episode whose replay departs from its record.
+        VideoError, RenderError: with ``camera``, no ``[video]`` extra, no OpenGL context or a
+            bad camera.
     """
     pa = require_pyarrow()
     import pyarrow.parquet as pq
+
+    if camera is not None:
+        from teleop.sim.video import require_encoder
+
+        require_encoder()  # the extra, before any work
 
     root = Path(out)
     if not episodes:
@@ -281,14 +333,69 @@ def write_lerobot_dataset(
         raise DatasetError(f"the control period {first.period_s} s is not a whole fps")
     if root.exists() and (not root.is_dir() or any(root.iterdir())):
         raise DatasetError(f"{root}: exists and is not an empty folder")
+    existed = root.exists()
     root.mkdir(parents=True, exist_ok=True)
+    try:
+        return _write(pa, pq, episodes, root, fps, extras, camera, progress)
+    except BaseException:
+        if existed:  # it was empty: empty it again
+            for p in list(root.iterdir()):
+                shutil.rmtree(p) if p.is_dir() and not p.is_symlink() else p.unlink()
+        else:
+            shutil.rmtree(root, ignore_errors=True)
+        raise
 
+
+def _write(
+    pa: Any,
+    pq: Any,
+    episodes: Sequence[Episode],
+    root: Path,
+    fps: int,
+    extras: dict[str, Any] | None,
+    camera: DatasetCamera | None,
+    progress: Callable[[int], None] | None,
+) -> DatasetSummary:
+    first = episodes[0]
     features = _features(first)
+    data_features = dict(features)  # the parquet columns: every feature but the videos
+    if camera is not None:
+        features = {
+            **{k: v for k, v in features.items() if k.startswith("observation.")},
+            camera.key: _video_feature(camera, fps),
+            **{k: v for k, v in features.items() if not k.startswith("observation.")},
+        }
+    videos = _Videos(root, camera, fps) if camera is not None else None
+    try:
+        return _write_all(
+            pa, pq, episodes, root, fps, extras, features, data_features, videos, progress
+        )
+    except BaseException:
+        if videos is not None:
+            videos.discard()  # stops ffmpeg before the folder goes
+        raise
+
+
+def _write_all(
+    pa: Any,
+    pq: Any,
+    episodes: Sequence[Episode],
+    root: Path,
+    fps: int,
+    extras: dict[str, Any] | None,
+    features: dict[str, dict[str, Any]],
+    data_features: dict[str, dict[str, Any]],
+    videos: _Videos | None,
+    progress: Callable[[int], None] | None,
+) -> DatasetSummary:
+    first = episodes[0]
+    camera = None if videos is None else videos.camera
     tasks: list[str] = []
     vocabs = {"command": _Vocab(), "gesture": _Vocab(), "status": _Vocab()}
     # rows of one frame, uncompressed, to close a data file at DATA_FILES_SIZE_MB as LeRobot does
     frame_bytes = sum(
-        4 * int(np.prod(f["shape"])) if f["dtype"] == "float32" else 8 for f in features.values()
+        4 * int(np.prod(f["shape"])) if f["dtype"] == "float32" else 8
+        for f in data_features.values()
     )
     chunk, file_i = 0, 0
     file_bytes = 0
@@ -300,7 +407,7 @@ def write_lerobot_dataset(
     def flush() -> None:
         if not pending:
             return
-        cols = {k: np.concatenate([p[k] for p in pending]) for k in features}
+        cols = {k: np.concatenate([p[k] for p in pending]) for k in data_features}
         table = pa.table({k: _arrow_column(pa, v) for k, v in cols.items()})
         path = root / DATA_PATH.format(chunk_index=chunk, file_index=file_i)
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -333,12 +440,18 @@ def write_lerobot_dataset(
             "meta/episodes/chunk_index": 0,
             "meta/episodes/file_index": 0,
         }
+        if videos is not None:
+            row.update(videos.add(ep, k))
+            ep_stats = _in_feature_order(features, {**ep_stats, videos.key: videos.last_stats})
         for name, st in ep_stats.items():
             for s, v in st.items():
                 row[f"stats/{name}/{s}"] = v.tolist()
         episode_rows.append(row)
         index0 += n
+        if progress is not None:
+            progress(k)
     flush()
+    video_summary = None if videos is None else videos.close()
 
     # meta/episodes: one row per episode (LeRobotDatasetMetadata.save_episode's columns)
     ep_table = pa.table({key: [r[key] for r in episode_rows] for key in episode_rows[0]})
@@ -356,7 +469,9 @@ def write_lerobot_dataset(
     _write_parquet(pq, task_table, root / TASKS_PATH)
 
     # meta/stats.json: over every frame of every episode
-    total = {name: _stats(np.concatenate([c[name] for c in all_cols])) for name in features}
+    total = {name: _stats(np.concatenate([c[name] for c in all_cols])) for name in data_features}
+    if videos is not None:
+        total = _in_feature_order(features, {**total, videos.key: videos.total_stats})
     _write_json(root / "meta" / "stats.json", _stats_json(total))
 
     info = {
@@ -371,7 +486,7 @@ def write_lerobot_dataset(
         "fps": fps,
         "splits": {"train": f"0:{len(episodes)}"},
         "data_path": DATA_PATH,
-        "video_path": None,
+        "video_path": None if camera is None else VIDEO_PATH,
         "features": features,
     }
     _write_json(root / "meta" / "info.json", info)
@@ -385,7 +500,101 @@ def write_lerobot_dataset(
     }
     _write_json(root / "meta" / "teleop.json", teleop_doc)
     size = sum(p.stat().st_size for p in root.rglob("*") if p.is_file())
-    return DatasetSummary(root, len(episodes), index0, tasks, fps, size)
+    return DatasetSummary(root, len(episodes), index0, tasks, fps, size, video_summary)
+
+
+def _in_feature_order(features: dict[str, Any], stats: dict[str, Any]) -> dict[str, Any]:
+    return {k: stats[k] for k in features if k in stats}
+
+
+class _Videos:
+    """One camera's MP4 files: the episodes' frames one after another, a new file past
+    VIDEO_FILES_SIZE_MB; what each episode's row of meta/episodes says of them."""
+
+    def __init__(self, root: Path, camera: DatasetCamera, fps: int) -> None:
+        from teleop.dataset.camera_frames import PixelStats
+
+        self.root, self.camera, self.fps = root, camera, fps
+        self.key = camera.key
+        self.chunk, self.file = 0, 0
+        self.total = PixelStats()
+        self.last = PixelStats()
+        self.files: list[Path] = []
+        self.frames = 0
+        self._writer: Any = None
+        self._open()
+
+    def _open(self) -> None:
+        from teleop.sim.video import VideoWriter
+
+        path = self.root / VIDEO_PATH.format(
+            video_key=self.key, chunk_index=self.chunk, file_index=self.file
+        )
+        path.parent.mkdir(parents=True, exist_ok=True)
+        self._writer = VideoWriter(
+            path,
+            width=self.camera.width,
+            height=self.camera.height,
+            fps=self.fps,
+            keyframe_interval=VIDEO_KEYFRAME_INTERVAL,
+        )
+        self.files.append(path)
+
+    def add(self, ep: Episode, k: int) -> dict[str, Any]:
+        """Render and encode episode ``k``; its ``videos/<key>/...`` columns."""
+        from teleop.dataset.camera_frames import PixelStats, episode_frames
+
+        w = self._writer
+        if w.frames and os.path.getsize(w.partial) > VIDEO_FILES_SIZE_MB * 1024**2:
+            w.close()
+            self.file += 1
+            if self.file == CHUNKS_SIZE:
+                self.chunk, self.file = self.chunk + 1, 0
+            self._open()
+            w = self._writer
+        start = w.frames
+        self.last = PixelStats()
+        for frame in episode_frames(ep, self.camera):
+            w.append(frame)
+            self.last.add(frame)
+        n = w.frames - start
+        if n != len(ep):  # pragma: no cover - episode_frames yields one frame per row
+            raise DatasetError(f"episode {k}: {n} camera frames for {len(ep)} rows")
+        self.total.merge(self.last)
+        self.frames += n
+        p = f"videos/{self.key}"
+        return {
+            f"{p}/chunk_index": self.chunk,
+            f"{p}/file_index": self.file,
+            f"{p}/from_timestamp": start / self.fps,
+            f"{p}/to_timestamp": (start + n) / self.fps,
+        }
+
+    @property
+    def last_stats(self) -> dict[str, NDArray]:
+        return self.last.stats(QUANTILES)
+
+    @property
+    def total_stats(self) -> dict[str, NDArray]:
+        return self.total.stats(QUANTILES)
+
+    def close(self) -> dict[str, dict[str, Any]]:
+        """Finish the last file; the summary of the videos."""
+        self._writer.close()
+        return {
+            self.key: {
+                "files": len(self.files),
+                "frames": self.frames,
+                "bytes": sum(p.stat().st_size for p in self.files),
+                "width": self.camera.width,
+                "height": self.camera.height,
+                "camera": self.camera.name,
+            }
+        }
+
+    def discard(self) -> None:
+        if self._writer is not None:
+            self._writer.close(discard=True)
 
 
 def _write_json(path: Path, doc: dict[str, Any]) -> None:

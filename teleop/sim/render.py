@@ -67,6 +67,8 @@ class CellRenderer:
         width, height: the frame size [px]; at most the model's offscreen buffer
             (``<visual><global offwidth/offheight>``, 640 x 480 by default).
         camera: a camera name of the model, or an :class:`OrbitCamera`.
+        fast: no shadows, reflections or multisampling: on OSMesa a 320 x 240 frame of the cell
+            then takes ~14 ms instead of ~220 ms (the 4096 px shadow map is most of the cost).
 
     Raises:
         RenderError: a bad camera or size, or no OpenGL context (the message says how to get one).
@@ -79,6 +81,7 @@ class CellRenderer:
         width: int = 640,
         height: int = 480,
         camera: str | OrbitCamera = DEFAULT_CAMERA,
+        fast: bool = False,
     ) -> None:
         import mujoco
 
@@ -96,6 +99,9 @@ class CellRenderer:
                 f"{offw}x{offh} "
                 "(raise <visual><global offwidth offheight> in the MJCF)"
             )
+        samples = int(model.vis.quality.offsamples)
+        if fast:  # the context reads it when made; the model is left as it was
+            model.vis.quality.offsamples = 0
         try:
             self._renderer = mujoco.Renderer(model, height, width)
         except Exception as exc:  # mujoco raises several types for a missing GL backend
@@ -103,6 +109,12 @@ class CellRenderer:
                 f"no OpenGL context for offscreen rendering ({exc}); on a headless machine install "
                 "OSMesa (apt-get install libosmesa6) and set MUJOCO_GL=osmesa"
             ) from None
+        finally:
+            model.vis.quality.offsamples = samples
+        if fast:
+            flags = self._renderer.scene.flags
+            flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
+            flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
         self.camera = camera
 
     def render(self, data) -> NDArray[np.uint8]:

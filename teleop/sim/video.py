@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 
 from teleop.sim.render import DEFAULT_CAMERA, CellRenderer, RenderError
 
-__all__ = ["DEFAULT_FPS", "CellVideo", "VideoError", "VideoWriter"]
+__all__ = ["DEFAULT_FPS", "CellVideo", "VideoError", "VideoWriter", "require_encoder"]
 
 DEFAULT_FPS = 30.0
 """Frames per second of simulated time."""
@@ -41,6 +41,11 @@ def _imageio_ffmpeg() -> Any:
     return imageio_ffmpeg
 
 
+def require_encoder() -> None:
+    """Raises VideoError naming the ``video`` extra when the encoder is not installed."""
+    _imageio_ffmpeg()
+
+
 class VideoWriter:
     """Writes (H, W, 3) uint8 RGB frames to an H.264 MP4 file.
 
@@ -48,13 +53,21 @@ class VideoWriter:
         path: the ``.mp4`` file (its folder must exist).
         width, height: the frame size [px] (multiples of 16 encode without rescaling).
         fps: frames per second.
+        keyframe_interval: at most this many frames between two key frames (x264's ``-g``;
+            default x264's own, 250), so that a reader seeking a frame decodes fewer before it.
 
     Raises:
         VideoError: the extra is missing, the folder does not exist, or a bad size or rate.
     """
 
     def __init__(
-        self, path: str | os.PathLike[str], *, width: int, height: int, fps: float = DEFAULT_FPS
+        self,
+        path: str | os.PathLike[str],
+        *,
+        width: int,
+        height: int,
+        fps: float = DEFAULT_FPS,
+        keyframe_interval: int | None = None,
     ) -> None:
         ff = _imageio_ffmpeg()
         self.path = Path(path)
@@ -64,6 +77,10 @@ class VideoWriter:
             raise VideoError(f"video {self.path}: folder {self.path.parent} does not exist")
         if width < 16 or height < 16 or not (0 < fps <= 240):
             raise VideoError(f"video {self.path}: bad size {width}x{height} px or rate {fps} fps")
+        if keyframe_interval is not None and keyframe_interval < 1:
+            raise VideoError(
+                f"video {self.path}: keyframe_interval {keyframe_interval}, expected >= 1"
+            )
         self.width, self.height, self.fps = int(width), int(height), float(fps)
         self.partial = self.path.with_name(self.path.stem + ".partial.mp4")
         self.frames = 0
@@ -75,6 +92,7 @@ class VideoWriter:
             pix_fmt_out="yuv420p",
             macro_block_size=16,
             ffmpeg_log_level="error",
+            output_params=[] if keyframe_interval is None else ["-g", str(int(keyframe_interval))],
         )
         self._gen.send(None)  # starts ffmpeg
 
