@@ -8,7 +8,7 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from teleop.cli import common, live
+from teleop.cli import common, export, live
 from teleop.cli.common import TaskFailed, UsageError
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -117,6 +117,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="write the episodes as a LeRobot v3.0 dataset in folder OUT (new or empty; needs "
         "pip install 'glove-teleop[dataset]')",
     )
+    export.add_camera_arguments(parser, "--dataset-camera")
     live.add_live_arguments(parser)
     common.add_common(parser, json_out=True)
 
@@ -159,6 +160,10 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"--out {out}: exists and is not a folder")
     if not out.parent.is_dir() and out.parent != Path(""):
         raise UsageError(f"--out {out}: folder {out.parent} does not exist")
+    if args.dataset is None and (
+        args.dataset_camera is not None or args.dataset_camera_size is not None
+    ):
+        raise UsageError("--dataset-camera goes with --dataset OUT")
     many = args.episodes is not None or args.dataset is not None
     if many:
         _check_many(args)
@@ -354,6 +359,14 @@ def _check_many(args: argparse.Namespace) -> None:
             raise UsageError(f"--dataset {ds}: exists and is not an empty folder")
         if not ds.parent.is_dir() and ds.parent != Path(""):
             raise UsageError(f"--dataset {ds}: folder {ds.parent} does not exist")
+    camera = export.dataset_camera(
+        args.dataset_camera, args.dataset_camera_size, "--dataset-camera"
+    )
+    if camera is not None:
+        if ds is None:
+            raise UsageError("--dataset-camera goes with --dataset OUT")
+        export.check_dataset_camera(args.robot, camera, "--dataset-camera")
+    args.camera_spec = camera
 
 
 def _run_episodes(
@@ -419,9 +432,21 @@ def _run_episodes(
         from teleop.cli.export import dataset_line
         from teleop.dataset.lerobot import write_lerobot_dataset
 
-        summary = write_lerobot_dataset(
-            episodes, args.dataset, extras={"sources": [r["episode"] for r in rows]}
+        camera = args.camera_spec
+        frames = common.Progress(
+            "demo camera frames",
+            total=n,
+            unit="episodes",
+            quiet=camera is None or args.quiet,
         )
+        summary = write_lerobot_dataset(
+            episodes,
+            args.dataset,
+            extras={"sources": [r["episode"] for r in rows]},
+            camera=camera,
+            progress=lambda k: frames.update(1, f"episode {k + 1}"),
+        )
+        frames.done()
     wall = time.perf_counter() - wall0
     doc = {
         "robot": robot_name,

@@ -176,11 +176,13 @@ def recorder_for(args: argparse.Namespace, rrd: Path | str | None) -> Recorder:
 
 
 def prepare_offscreen(args: argparse.Namespace) -> None:
-    """With ``--video`` and no display, choose OSMesa for MuJoCo's offscreen rendering.
+    """With ``--video`` (or a dataset camera) and no display, choose OSMesa for MuJoCo's
+    offscreen rendering.
 
     Call it before mujoco is first imported: MuJoCo reads ``MUJOCO_GL`` once, at import.
     """
-    if getattr(args, "video", None) is not None and "MUJOCO_GL" not in os.environ:
+    wants = any(getattr(args, k, None) is not None for k in ("video", "dataset_camera", "camera"))
+    if wants and "MUJOCO_GL" not in os.environ:
         if not has_display():
             os.environ["MUJOCO_GL"] = "osmesa"
 

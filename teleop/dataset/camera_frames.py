@@ -19,7 +19,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from teleop.dataset.episode import Episode, EpisodeError
 
@@ -206,7 +206,7 @@ class PixelStats:
             """The i-th smallest value of channel c (0-based)."""
             return values[np.searchsorted(cum[c], i, side="right")]
 
-        def shaped(v: NDArray) -> NDArray:
+        def shaped(v: ArrayLike) -> NDArray:
             return np.asarray(v, dtype=np.float64).reshape(3, 1, 1)
 
         nz = [np.flatnonzero(self.hist[c]) for c in range(3)]
