@@ -43,6 +43,26 @@ EPISODE_COLUMNS = {
     "meta/episodes/file_index": "int64",
 }
 STATS = ("min", "max", "mean", "std", "count", "q01", "q10", "q50", "q90", "q99")
+VIDEO_PATH = "videos/{video_key}/chunk-{chunk_index:03d}/file-{file_index:03d}.mp4"
+"""LeRobot's DEFAULT_VIDEO_PATH (``utils.py``)."""
+VIDEO_INFO_KEYS = {
+    "video.height": int,
+    "video.width": int,
+    "video.codec": str,
+    "video.pix_fmt": str,
+    "video.fps": int,
+    "video.channels": int,
+    "video.is_depth_map": bool,
+    "has_audio": bool,
+}
+"""What ``get_video_info`` (``video_utils.py``) puts into a video feature's ``info``."""
+VIDEO_EPISODE_COLUMNS = {
+    "chunk_index": "int64",
+    "file_index": "int64",
+    "from_timestamp": "double",
+    "to_timestamp": "double",
+}
+"""``videos/<key>/...`` of meta/episodes (``dataset_metadata.py``, ``_save_episode_video``)."""
 
 
 def _arrow_type(pa, ft: dict):
@@ -57,7 +77,7 @@ def _arrow_type(pa, ft: dict):
 
 
 def check_lerobot_v3(root: Path) -> dict:
-    """Assert that ``root`` is a LeRobot v3.0 dataset without videos; its info.json."""
+    """Assert that ``root`` is a LeRobot v3.0 dataset (with or without videos); its info.json."""
     import pyarrow as pa
     import pyarrow.parquet as pq
 
@@ -67,7 +87,19 @@ def check_lerobot_v3(root: Path) -> dict:
         assert isinstance(info[key], typ), f"info.json {key}: {type(info[key]).__name__}"
     assert info["codebase_version"] == "v3.0"
     assert info["data_path"] == "data/chunk-{chunk_index:03d}/file-{file_index:03d}.parquet"
-    assert "video_path" in info and info["video_path"] is None
+    videos = {k: ft for k, ft in info["features"].items() if ft["dtype"] == "video"}
+    assert "video_path" in info
+    assert info["video_path"] == (VIDEO_PATH if videos else None)
+    for key, ft in videos.items():
+        assert key.startswith("observation.images."), key
+        assert ft["names"] == ["height", "width", "channels"], key
+        h, w, c = ft["shape"]
+        assert c == 3
+        for k, typ in VIDEO_INFO_KEYS.items():
+            assert isinstance(ft["info"][k], typ), (key, k)
+        assert (ft["info"]["video.height"], ft["info"]["video.width"]) == (h, w)
+        assert ft["info"]["video.fps"] == info["fps"], "one frame per row"
+        assert ft["info"]["video.channels"] == 3
     assert info["splits"] == {"train": f"0:{info['total_episodes']}"}
     features = info["features"]
     for name, dtype in DEFAULT_FEATURES.items():
@@ -84,9 +116,10 @@ def check_lerobot_v3(root: Path) -> dict:
     paths = sorted((root / "data").glob("chunk-*/file-*.parquet"))
     assert paths, "no data files"
     tables = [pq.read_table(p) for p in paths]
+    columns = {k: ft for k, ft in features.items() if ft["dtype"] != "video"}  # no video column
     for t in tables:
-        assert set(t.column_names) == set(features), set(t.column_names) ^ set(features)
-        for name, ft in features.items():
+        assert set(t.column_names) == set(columns), set(t.column_names) ^ set(columns)
+        for name, ft in columns.items():
             assert t.schema.field(name).type == _arrow_type(pa, ft), (
                 name,
                 t.schema.field(name).type,
@@ -106,6 +139,10 @@ def check_lerobot_v3(root: Path) -> dict:
             assert pa.types.is_list(got) and got.value_type == pa.string(), (col, got)
         else:
             assert str(got) == typ, (col, got)
+    for key in videos:
+        for col, typ in VIDEO_EPISODE_COLUMNS.items():
+            got = eps.schema.field(f"videos/{key}/{col}").type
+            assert str(got) == typ, (key, col, got)
     rows = eps.to_pylist()
     ep_idx = data.column("episode_index").to_numpy()
     frame_idx = data.column("frame_index").to_numpy()
@@ -122,6 +159,14 @@ def check_lerobot_v3(root: Path) -> dict:
         for name in features:
             for s in STATS:
                 assert f"stats/{name}/{s}" in row, f"episode {k} lacks stats/{name}/{s}"
+        for key in videos:  # the episode's span of its video file, one frame per row
+            v = {c: row[f"videos/{key}/{c}"] for c in VIDEO_EPISODE_COLUMNS}
+            path = root / VIDEO_PATH.format(
+                video_key=key, chunk_index=v["chunk_index"], file_index=v["file_index"]
+            )
+            assert path.is_file(), path
+            span = v["to_timestamp"] - v["from_timestamp"]
+            assert abs(span - row["length"] / info["fps"]) < 1e-9, (key, k, span)
         start += row["length"]
     assert start == n
 
@@ -141,9 +186,13 @@ def check_lerobot_v3(root: Path) -> dict:
     for name, ft in features.items():
         for s in STATS:
             v = np.asarray(stats[name][s])
-            want = (1,) if s == "count" else tuple(ft["shape"])
+            # an image's statistics are per channel, scaled to [0, 1] (compute_stats.py)
+            want = (1,) if s == "count" else (3, 1, 1) if name in videos else tuple(ft["shape"])
             assert v.shape == want, (name, s, v.shape)
         assert stats[name]["count"] == [n]
+        if name in videos:
+            assert 0 <= np.min(stats[name]["min"]) <= np.max(stats[name]["max"]) <= 1
+            continue
         col = data.column(name).combine_chunks()
         values = (col if ft["shape"] == [1] else col.flatten()).to_numpy().reshape(n, -1)
         np.testing.assert_allclose(stats[name]["min"], values.min(axis=0), rtol=1e-6)
