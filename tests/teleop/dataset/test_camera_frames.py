@@ -176,7 +176,7 @@ def video_dataset(tmp_path_factory):
     return root, eps, paths, json.loads((d / "export.json").read_text()), proc.stdout
 
 
-@pytest.mark.slow  # renders ~1300 frames through OSMesa: ~15-30 s
+@pytest.mark.slow  # renders ~1300 frames through OSMesa: ~30 s, 85 s on the loaded machine
 def test_the_video_feature_has_lerobot_s_keys_and_the_episodes_their_video_columns(video_dataset):
     import pyarrow.parquet as pq
 
@@ -202,6 +202,15 @@ def test_the_video_feature_has_lerobot_s_keys_and_the_episodes_their_video_colum
     assert doc["videos"][KEY]["frames"] == n0 + n1 and doc["videos"][KEY]["files"] == 1
     assert f"video {KEY} {W}x{H}" in out
     assert not list(root.rglob("*partial*"))
+
+    # the frames add a feature and change no column: the same data as a dataset without them
+    from teleop.dataset.lerobot import read_frames, write_lerobot_dataset
+
+    plain = write_lerobot_dataset(eps, root.parent / "plain").root
+    with_frames, without = read_frames(root), read_frames(plain)
+    assert set(with_frames) == set(without)
+    for name, col in without.items():
+        np.testing.assert_array_equal(with_frames[name], col, err_msg=name)
 
 
 @pytest.mark.slow
