@@ -107,3 +107,32 @@ def test_demo_episodes_dataset_is_v3_and_its_actions_replay_the_recorded_path(tm
         tcp = replay_actions(f["action"], info["robot_type"])
         err = np.linalg.norm(tcp[:-1] - f["observation.tcp_pose"][1:, :3], axis=1)
         assert err.max() < 1e-3, err.max()
+
+
+@pytest.mark.slow  # a demo session, 2 700 frames rendered: 28 s alone, 70 s on a loaded machine
+def test_demo_dataset_camera_writes_one_video_frame_per_row(tmp_path):
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    imageio_ffmpeg = pytest.importorskip("imageio_ffmpeg", reason="the [video] extra")
+    root = Path(__file__).resolve().parents[2]
+    env = dict(os.environ, MUJOCO_GL=os.environ.get("MUJOCO_GL", "osmesa"), PYTHONPATH=str(root))
+    env.pop("DISPLAY", None)
+    ds = tmp_path / "ds"
+    argv = ["demo", "--out", str(tmp_path / "o"), "--task", "poses", "--episodes", "1"]
+    argv += ["--dataset", str(ds), "--dataset-camera", "overview"]
+    argv += ["--dataset-camera-size", "160x128", "--quiet"]
+    proc = subprocess.run(
+        [sys.executable, "-m", "teleop.cli.main", *argv],
+        capture_output=True, text=True, env=env, cwd=root, timeout=600,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    info = check_lerobot_v3(ds)
+    key = "observation.images.overview"
+    assert info["features"][key]["shape"] == [128, 160, 3]
+    video = ds / "videos" / key / "chunk-000" / "file-000.mp4"
+    frames, secs = imageio_ffmpeg.count_frames_and_secs(str(video))
+    assert frames == info["total_frames"] > 1000
+    assert secs == pytest.approx(frames / 100, abs=0.05)
