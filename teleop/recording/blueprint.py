@@ -20,6 +20,14 @@ entity, so the floor makes the arm a speck. :func:`cell_blueprint` is the layout
 with the sensors of the paper's Fig. 3 (x1, x3, x10) in a plot of their own and the errors of
 Table III in a text log. The entity paths are those of :mod:`teleop.recording.recorder` and
 :mod:`teleop.recording.experiment`.
+
+Both open a recording as a whole, not as a stream replayed from t = 0 (Rerun's default for a
+file): the time panel *follows* the latest data (a finished file opens with the cursor at its end;
+a live session keeps the cursor on the newest sample), and every plot shows its whole time line
+(:data:`WHOLE_TIMELINE`) rather than the data up to the cursor. Plots of many series (the 22 glove
+angles, a net's outputs) hide their legend, which would cover most of the plot (hover a line for
+its name); plots of a few series keep a legend in the top-left corner. Text logs show the session
+time, the entity and the text, without the log-level column.
 """
 
 from __future__ import annotations
@@ -27,12 +35,14 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import rerun.blueprint as rrb
+from rerun.blueprint.encodings import TextLogColumn, TimelineColumn
 
 from teleop.recording.timelines import SAMPLE, SIM_TIME
 
 __all__ = [
     "CAMERA_LOOK_AT_M",
     "CAMERA_POSITION_M",
+    "LEGEND_MAX_SERIES",
     "cell_blueprint",
     "cell_view",
     "experiment_blueprint",
@@ -51,6 +61,79 @@ TEXT_ENTITIES = (
     "teleop/attached",
 )
 """The change-only text logs of a session, in the order of the log view."""
+
+MANY = 99
+"""The series count of a plot whose count depends on the model (a net's outputs: one per class):
+always more than a legend takes."""
+
+LEGEND_MAX_SERIES = 6
+"""The most series a plot shows a legend for. A legend of more entries covers the data: in the
+web viewer the 22-entry glove legend took a fifth of its plot and still showed only 5 names."""
+
+OTHER_TIMELINES = (SIM_TIME, SAMPLE, "log_time", "log_tick")
+"""Every time line a recording may have (Rerun adds ``log_time`` and ``log_tick`` to each row)."""
+
+WHOLE_TIMELINE = rrb.VisibleTimeRange(
+    SIM_TIME,
+    start=rrb.TimeRangeBoundary.infinite(),
+    end=rrb.TimeRangeBoundary.infinite(),
+)
+"""A plot's visible range on ``sim_time``: the whole time line, whatever the cursor."""
+
+
+def plot(
+    name: str,
+    *,
+    origin: str | None = None,
+    contents: Sequence[str] | None = None,
+    series: int,
+    timeline: str = SIM_TIME,
+) -> rrb.TimeSeriesView:
+    """A time-series view of ``series`` lines over the whole of ``timeline``, with a legend in the
+    top-left corner when there are at most :data:`LEGEND_MAX_SERIES` of them, else none."""
+    whole = (
+        WHOLE_TIMELINE
+        if timeline == SIM_TIME
+        else rrb.VisibleTimeRange(
+            timeline,
+            start=rrb.TimeRangeBoundary.infinite(),
+            end=rrb.TimeRangeBoundary.infinite(),
+        )
+    )
+    legend = (
+        rrb.PlotLegend(corner=rrb.Corner2D.LeftTop, visible=True)
+        if series <= LEGEND_MAX_SERIES
+        else rrb.PlotLegend(visible=False)
+    )
+    where: dict[str, object] = {"origin": origin} if origin is not None else {}
+    if contents is not None:
+        where["contents"] = list(contents)
+    return rrb.TimeSeriesView(
+        name=name,
+        plot_legend=legend,
+        time_ranges=[whole],
+        **where,  # type: ignore[arg-type]
+    )
+
+
+def text_log(name: str, contents: Sequence[str], timeline: str = SIM_TIME) -> rrb.TextLogView:
+    """A text log with the columns that fit beside the plots: ``timeline``, entity, text."""
+    return rrb.TextLogView(
+        name=name,
+        contents=list(contents),
+        columns=rrb.TextLogColumns(
+            # Rerun's own log_time / log_tick columns take the width the text needs
+            timeline_columns=[
+                TimelineColumn(timeline),
+                *(TimelineColumn(t, visible=False) for t in OTHER_TIMELINES if t != timeline),
+            ],
+            text_log_columns=[
+                TextLogColumn("entitypath"),
+                TextLogColumn("loglevel", visible=False),
+                TextLogColumn("body"),
+            ],
+        ),
+    )
 
 
 def cell_view(origin: str = "world", name: str = "cell") -> rrb.Spatial3DView:
@@ -72,18 +155,15 @@ def cell_blueprint() -> rrb.Blueprint:
     """The layout of a session recording (``run``, ``jog``, ``demo``); see the module docstring."""
     left = rrb.Vertical(
         cell_view(),
-        rrb.TimeSeriesView(origin="plots/tcp_pos_m", name="TCP position [m]"),
+        plot("TCP position [m]", origin="plots/tcp_pos_m", series=3),
         row_shares=[4, 1],
     )
     right = rrb.Vertical(
-        rrb.TimeSeriesView(origin="glove/angles_deg", name="glove angles [deg]"),
-        rrb.TimeSeriesView(
-            name="button, fresh gesture",
-            contents=["glove/button", "spotting/fresh"],
-        ),
-        rrb.TimeSeriesView(origin="spotting/net1", name="net 1 (gestures)"),
-        rrb.TimeSeriesView(origin="spotting/net2", name="net 2 (non-gestures)"),
-        rrb.TextLogView(name="gesture · command · status · grip", contents=list(TEXT_ENTITIES)),
+        plot("glove angles [deg]", origin="glove/angles_deg", series=22),
+        plot("button, fresh gesture", contents=["glove/button", "spotting/fresh"], series=2),
+        plot("net 1 (gestures)", origin="spotting/net1", series=MANY),
+        plot("net 2 (non-gestures)", origin="spotting/net2", series=MANY),
+        text_log("gesture · command · status · grip", TEXT_ENTITIES),
         row_shares=[2, 1, 2, 1.5, 2],
     )
     return rrb.Blueprint(
@@ -99,23 +179,32 @@ def experiment_blueprint(streams: Sequence[str]) -> rrb.Blueprint:
         tabs.append(
             rrb.Horizontal(
                 rrb.Vertical(
-                    rrb.TimeSeriesView(
-                        origin=f"{prefix}/glove/fig3", name="x1, x3, x10 [deg] (Fig. 3)"
+                    plot(
+                        "x1, x3, x10 [deg] (Fig. 3)",
+                        origin=f"{prefix}/glove/fig3",
+                        series=3,
+                        timeline=SAMPLE,
                     ),
-                    rrb.TimeSeriesView(origin=f"{prefix}/glove/angles_deg", name="22 angles [deg]"),
-                    rrb.TimeSeriesView(origin=f"{prefix}/truth/phase", name="truth phase"),
+                    plot(
+                        "22 angles [deg]",
+                        origin=f"{prefix}/glove/angles_deg",
+                        series=22,
+                        timeline=SAMPLE,
+                    ),
+                    plot("truth phase", origin=f"{prefix}/truth/phase", series=1, timeline=SAMPLE),
                     row_shares=[2, 2, 1],
                 ),
                 rrb.Vertical(
-                    rrb.TimeSeriesView(origin=f"{prefix}/spotting/net1", name="net 1"),
-                    rrb.TimeSeriesView(origin=f"{prefix}/spotting/net2", name="net 2"),
-                    rrb.TextLogView(
-                        name="truth · spots · errors",
-                        contents=[
+                    plot("net 1", origin=f"{prefix}/spotting/net1", series=MANY, timeline=SAMPLE),
+                    plot("net 2", origin=f"{prefix}/spotting/net2", series=MANY, timeline=SAMPLE),
+                    text_log(
+                        "truth · spots · errors",
+                        [
                             f"{prefix}/truth/label",
                             f"{prefix}/spotting/gesture",
                             f"{prefix}/errors",
                         ],
+                        timeline=SAMPLE,
                     ),
                     row_shares=[2, 1, 2],
                 ),
@@ -126,9 +215,10 @@ def experiment_blueprint(streams: Sequence[str]) -> rrb.Blueprint:
 
 
 def _panels(timeline: str) -> tuple[rrb.BlueprintPanel, rrb.SelectionPanel, rrb.TimePanel]:
-    """Side panels folded away, the time panel a bar on ``timeline``: the views get the room."""
+    """Side panels folded away, the time panel a bar on ``timeline`` that follows the latest
+    data (a finished file opens at its end, not replayed from t = 0): the views get the room."""
     return (
         rrb.BlueprintPanel(state="collapsed"),
         rrb.SelectionPanel(state="collapsed"),
-        rrb.TimePanel(timeline=timeline, state="collapsed"),
+        rrb.TimePanel(timeline=timeline, state="collapsed", play_state="following"),
     )
