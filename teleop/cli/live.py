@@ -4,8 +4,10 @@
 - ``--spawn`` starts a native Rerun viewer and streams to it; ``--connect ADDR`` streams to a
   running one (``rerun``, ``rerun --serve-web``): both go with or without ``--rrd``, and the
   recording gets the same blueprint as the file (:func:`recorder_for`).
-- ``--viewer mujoco`` opens MuJoCo's passive viewer on the cell and paces the simulation to
-  real time, as mink's examples do (:class:`MujocoWindow`).
+- ``--viewer mujoco`` opens MuJoCo's passive viewer on the cell, looking through the model's
+  ``overview`` camera (:func:`use_model_camera`; MuJoCo's free camera would frame the whole
+  model, the arm cropped behind the viewer's panels), and paces the simulation to real time, as
+  mink's examples do (:class:`MujocoWindow`).
 - ``--video PATH.mp4`` renders the model camera offscreen at 30 fps
   (:class:`~teleop.sim.video.CellVideo`).
 - :func:`viewing_hint` is the printed command that opens a finished recording.
@@ -42,6 +44,7 @@ __all__ = [
     "prepare_offscreen",
     "recorder_for",
     "rerun_command",
+    "use_model_camera",
     "viewer_target",
     "viewing_hint",
 ]
@@ -203,6 +206,31 @@ def open_video(args: argparse.Namespace, model: Any) -> CellVideo | None:
         raise UsageError(f"--video {path}: {exc}") from None
 
 
+def use_model_camera(handle: Any, model: Any, name: str | None = None) -> bool:
+    """Point a MuJoCo viewer handle's camera through the model's camera ``name`` (default
+    :data:`teleop.sim.render.DEFAULT_CAMERA`, ``overview``), as a fixed camera.
+
+    Args:
+        handle: a viewer handle with a ``cam`` (``mujoco.MjvCamera``) and ``lock()``, as
+            ``mujoco.viewer.launch_passive`` returns.
+        model: the ``MjModel`` the viewer shows.
+
+    Returns:
+        whether the model has that camera (without it the viewer's free camera is kept).
+    """
+    import mujoco
+
+    from teleop.sim.render import DEFAULT_CAMERA
+
+    cam_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, name or DEFAULT_CAMERA)
+    if cam_id < 0:
+        return False
+    with handle.lock():  # the viewer's thread reads the camera while it renders
+        handle.cam.type = mujoco.mjtCamera.mjCAMERA_FIXED
+        handle.cam.fixedcamid = cam_id
+    return True
+
+
 class MujocoWindow:
     """MuJoCo's passive viewer on a model and its data, synced after each control tick and paced
     so simulated time runs no faster than the wall clock.
@@ -216,6 +244,7 @@ class MujocoWindow:
         import mujoco.viewer
 
         self._handle = mujoco.viewer.launch_passive(model, data)
+        use_model_camera(self._handle, model)
         self._wall0 = time.perf_counter()
 
     @property

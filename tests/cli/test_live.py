@@ -247,3 +247,61 @@ def test_the_hinted_command_runs_as_printed_without_the_venv_on_path(tmp_path):
     helped = subprocess.run([*argv, "--help"], capture_output=True, text=True, env=env, timeout=60)
     assert "--web-viewer" in helped.stdout and "--bind" in helped.stdout
     assert "--web-viewer --bind 127.0.0.1" in viewing_hint("x.rrd", display=False)
+
+
+# ------------------------------------------------------------------------------------------------
+# --viewer mujoco: the window opens on the model's overview camera (tested on a fake handle: the
+# real one needs a display)
+
+
+class _FakeHandle:
+    def __init__(self) -> None:
+        import mujoco
+
+        self.cam = mujoco.MjvCamera()
+        self.locked = 0
+
+    def lock(self):
+        import contextlib
+
+        handle = self
+
+        @contextlib.contextmanager
+        def held():
+            handle.locked += 1
+            yield
+            handle.locked -= 1
+
+        return held()
+
+
+def test_the_mujoco_window_looks_through_the_overview_camera():
+    import mujoco
+
+    from teleop.cli.live import use_model_camera
+    from teleop.sim.cell import Cell
+
+    cell = Cell()
+    handle = _FakeHandle()
+    assert handle.cam.type == mujoco.mjtCamera.mjCAMERA_FREE
+    assert use_model_camera(handle, cell.model)
+    assert handle.cam.type == mujoco.mjtCamera.mjCAMERA_FIXED
+    overview = mujoco.mj_name2id(cell.model, mujoco.mjtObj.mjOBJ_CAMERA, "overview")
+    assert overview >= 0 and handle.cam.fixedcamid == overview
+    assert handle.locked == 0
+
+
+def test_a_model_without_that_camera_keeps_the_free_camera():
+    import mujoco
+
+    from teleop.cli.live import use_model_camera
+
+    model = mujoco.MjModel.from_xml_string(
+        '<mujoco><worldbody><camera name="side" pos="1 0 0"/><geom size="0.1"/>'
+        "</worldbody></mujoco>"
+    )
+    handle = _FakeHandle()
+    assert not use_model_camera(handle, model)
+    assert handle.cam.type == mujoco.mjtCamera.mjCAMERA_FREE
+    assert use_model_camera(handle, model, "side")
+    assert handle.cam.fixedcamid == 0
