@@ -342,7 +342,7 @@ def _check_many(args: argparse.Namespace) -> None:
             "--episode FILE is for one session; with --episodes/--dataset the episodes are "
             "written to DIR/episode-NNN.npz"
         )
-    for opt in ("spawn", "connect", "viewer", "video"):
+    for opt in ("spawn", "connect", "serve", "viewer", "video"):
         if getattr(args, opt, None):
             raise UsageError(f"--{opt} is for one session, not with --episodes/--dataset")
     ds: Path | None = args.dataset

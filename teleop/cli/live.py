@@ -1,9 +1,12 @@
-"""Seeing a session while it runs: ``--spawn``, ``--connect ADDR``, ``--viewer mujoco``, and
-``--video PATH.mp4`` (shared by ``run``, ``jog`` and ``demo``).
+"""Seeing a session while it runs: ``--spawn``, ``--connect ADDR``, ``--serve [PORT]``,
+``--viewer mujoco``, and ``--video PATH.mp4`` (shared by ``run``, ``jog`` and ``demo``).
 
 - ``--spawn`` starts a native Rerun viewer and streams to it; ``--connect ADDR`` streams to a
-  running one (``rerun``, ``rerun --serve-web``): both go with or without ``--rrd``, and the
-  recording gets the same blueprint as the file (:func:`recorder_for`).
+  running one (``rerun``, ``rerun --serve-web``); ``--serve [PORT]`` serves Rerun's web viewer on
+  ``http://127.0.0.1:PORT`` (default 9090) while the session runs and prints the page to open
+  (:class:`~teleop.recording.sinks.WebViewerServer`; loopback only: from another machine, tunnel
+  it, e.g. ``ssh -L 9090:127.0.0.1:9090``). All go with or without ``--rrd`` and with each other,
+  and the recording gets the same blueprint as the file (:func:`recorder_for`).
 - ``--viewer mujoco`` opens MuJoCo's passive viewer on the cell, looking through the model's
   ``overview`` camera (:func:`use_model_camera`; MuJoCo's free camera would frame the whole
   model, the arm cropped behind the viewer's panels), and paces the simulation to real time, as
@@ -13,8 +16,8 @@
 - :func:`viewing_hint` is the printed command that opens a finished recording.
 
 A window needs a display: without ``DISPLAY``/``WAYLAND_DISPLAY``, ``--spawn`` and ``--viewer
-mujoco`` fail before any work with one line and exit status 2. Headless use without these
-options is unchanged.
+mujoco`` fail before any work with one line and exit status 2 (``--serve`` needs none). Headless
+use without these options is unchanged.
 """
 
 from __future__ import annotations
@@ -42,6 +45,7 @@ __all__ = [
     "has_display",
     "open_video",
     "prepare_offscreen",
+    "serve_port",
     "recorder_for",
     "rerun_command",
     "use_model_camera",
@@ -51,6 +55,16 @@ __all__ = [
 
 DEFAULT_GRPC_PORT = 9876
 """The port of a Rerun viewer's gRPC server (``rerun`` without options)."""
+SERVE_PORT = 9090
+"""The web viewer's HTTP port of ``--serve`` without one (Rerun's default;
+:data:`teleop.recording.sinks.SERVE_PORT`, not imported here: the parser stays light)."""
+
+
+def serve_port(text: str) -> int:
+    """The HTTP port of ``--serve PORT``: 1-65535."""
+    if not text.strip().isdigit() or not 0 < int(text) < 65536:
+        raise argparse.ArgumentTypeError(f"expected a port number 1-65535, got {text!r}")
+    return int(text)
 
 
 def add_live_arguments(parser: argparse.ArgumentParser, *, video: bool = True) -> None:
@@ -63,6 +77,17 @@ def add_live_arguments(parser: argparse.ArgumentParser, *, video: bool = True) -
         metavar="ADDR",
         type=connect_url,
         help="stream to a running Rerun viewer: rerun+http://HOST:PORT/proxy, HOST:PORT or PORT",
+    )
+    parser.add_argument(
+        "--serve",
+        metavar="PORT",
+        nargs="?",
+        const=SERVE_PORT,
+        type=serve_port,
+        help=(
+            f"serve the session to a browser while it runs: Rerun's web viewer on "
+            f"http://127.0.0.1:PORT (default {SERVE_PORT}; this machine only), the page printed"
+        ),
     )
     parser.add_argument(
         "--viewer",
@@ -167,7 +192,17 @@ def viewer_target(args: argparse.Namespace) -> ViewerTarget:
         _need_display("--spawn")
     if getattr(args, "viewer", None) == "mujoco":
         _need_display("--viewer mujoco")
-    return ViewerTarget(connect=getattr(args, "connect", None), spawn=spawn)
+    return ViewerTarget(
+        connect=getattr(args, "connect", None),
+        spawn=spawn,
+        serve=getattr(args, "serve", None),
+        on_serve=_print_served,
+    )
+
+
+def _print_served(url: str) -> None:
+    # stderr: stdout may carry --json -
+    print(f"serving the session to a browser: open {url}", file=sys.stderr, flush=True)
 
 
 def recorder_for(args: argparse.Namespace, rrd: Path | str | None) -> Recorder:

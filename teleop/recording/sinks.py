@@ -1,5 +1,6 @@
 """Where a recording goes: an ``.rrd`` file written as ``PATH.partial`` and renamed when finished,
-a running viewer (``--connect``), a viewer started for it (``--spawn``), or several of these.
+a running viewer (``--connect``), a viewer started for it (``--spawn``), a web viewer served to a
+browser while the session runs (``--serve``: :class:`WebViewerServer`), or several of these.
 
 A file is written under :func:`partial_path` while the recording runs and renamed to its final
 name by :meth:`RecordingSinks.close` once its footer reads back
@@ -16,13 +17,15 @@ from __future__ import annotations
 
 import logging
 import os
+import signal
 import socket
 import subprocess
 import sys
 import threading
 import time
+import urllib.parse
 import weakref
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -34,10 +37,12 @@ from teleop.recording.errors import RecorderError
 
 __all__ = [
     "PARTIAL_SUFFIX",
+    "SERVE_PORT",
     "SPAWN_HOST",
     "SPAWN_PORT",
     "RecordingSinks",
     "ViewerTarget",
+    "WebViewerServer",
     "partial_path",
     "spawn_viewer",
 ]
@@ -63,6 +68,10 @@ SPAWN_PORT = 9876
 SPAWN_HOST = "127.0.0.1"
 """The address a viewer started by ``--spawn`` listens on: this machine only (Rerun's own spawn
 listens on every interface, which would open a teleop session's stream to the network)."""
+
+
+SERVE_PORT = 9090
+"""The web viewer's HTTP port of ``--serve`` without a port (Rerun's default)."""
 
 
 def _listening(host: str, port: int) -> bool:
@@ -124,6 +133,112 @@ def spawn_viewer(
     return proc
 
 
+def _free_port(host: str) -> int:
+    with socket.socket() as sock:
+        sock.bind((host, 0))
+        return int(sock.getsockname()[1])
+
+
+class WebViewerServer:
+    """Rerun's web viewer and a gRPC server beside it, listening on ``host`` only, for a browser
+    to watch a session live (``--serve``).
+
+    The SDK's own ``rr.serve_grpc`` and ``rr.serve_web_viewer`` take no bind address and listen
+    on every interface (0.0.0.0; rerun-sdk 0.41), so the servers run as ``rerun --serve-web
+    --bind HOST`` in a process of their own, and the recording streams to its gRPC port like
+    ``--connect``. :meth:`stop` ends it: a page opened on :attr:`url` keeps what it received.
+
+    Args:
+        web_port: the HTTP port of the viewer page.
+        grpc_port: the gRPC port (default: a free one).
+        rerun_argv: how to run Rerun (default: this interpreter's ``-m rerun``).
+        timeout_s: the longest wait for both ports to listen.
+
+    Raises:
+        RecorderError: the web port is taken, or Rerun could not start, exited, or did not listen
+            in time.
+    """
+
+    def __init__(
+        self,
+        web_port: int = SERVE_PORT,
+        *,
+        host: str = SPAWN_HOST,
+        grpc_port: int | None = None,
+        rerun_argv: Sequence[str] | None = None,
+        timeout_s: float = 30.0,
+    ) -> None:
+        if _listening(host, web_port):
+            raise RecorderError(
+                f"--serve: {host}:{web_port} is in use (another viewer?); give a free port: "
+                "--serve PORT"
+            )
+        self.host, self.web_port = host, web_port
+        self.grpc_port = _free_port(host) if grpc_port is None else grpc_port
+        argv = [*(rerun_argv or (sys.executable, "-m", "rerun"))]
+        argv += ["--serve-web", "--bind", host, "--port", str(self.grpc_port)]
+        argv += ["--web-viewer-port", str(web_port)]
+        try:
+            self.proc: subprocess.Popen | None = subprocess.Popen(
+                argv,
+                stdin=subprocess.DEVNULL,
+                stdout=subprocess.DEVNULL,
+                stderr=subprocess.DEVNULL,
+                start_new_session=True,  # `rerun` is a wrapper: its binary stops with it
+                env={**os.environ, "RERUN_ANALYTICS": "false"},
+            )
+        except OSError as exc:
+            raise RecorderError(f"--serve: cannot start Rerun's web viewer ({exc})") from None
+        deadline = time.monotonic() + timeout_s
+        while not (_listening(host, web_port) and _listening(host, self.grpc_port)):
+            if self.proc.poll() is not None:
+                status = self.proc.returncode
+                self.proc = None
+                raise RecorderError(
+                    f"--serve: Rerun's web viewer exited (status {status}) before listening on "
+                    f"{host}:{web_port}"
+                )
+            if time.monotonic() > deadline:
+                self.stop()
+                raise RecorderError(
+                    f"--serve: Rerun's web viewer did not listen on {host}:{web_port} within "
+                    f"{timeout_s:g} s"
+                )
+            time.sleep(0.05)
+
+    @property
+    def grpc_url(self) -> str:
+        """Where the recording streams to."""
+        return f"rerun+http://{self.host}:{self.grpc_port}/proxy"
+
+    @property
+    def url(self) -> str:
+        """The page to open in a browser: the viewer, connected to :attr:`grpc_url`."""
+        query = urllib.parse.quote(self.grpc_url, safe="")
+        return f"http://{self.host}:{self.web_port}/?url={query}"
+
+    def stop(self) -> None:
+        """End the servers (SIGTERM to the process group, SIGKILL after 10 s)."""
+        proc, self.proc = self.proc, None
+        if proc is None:
+            return
+        for sig in (signal.SIGTERM, signal.SIGKILL):
+            try:
+                os.killpg(proc.pid, sig)
+            except ProcessLookupError:
+                break
+            try:
+                proc.wait(timeout=10.0)
+            except subprocess.TimeoutExpired:
+                continue
+            try:  # what the wrapper left behind in its group
+                os.killpg(proc.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+            break
+        proc.wait()
+
+
 def partial_path(path: str | os.PathLike[str]) -> Path:
     """The name a recording has while it is written: ``session.rrd`` → ``session.rrd.partial``."""
     p = Path(path)
@@ -138,14 +253,20 @@ class ViewerTarget:
         connect: a gRPC URL of a running viewer or server (``rerun+http://HOST:PORT/proxy``), or
             ``None``.
         spawn: start a native viewer on :data:`SPAWN_PORT` and stream to it.
+        serve: serve a web viewer on this HTTP port of 127.0.0.1 and stream to it
+            (:class:`WebViewerServer`), or ``None``.
+        on_serve: called with the page's URL once the web viewer listens (the command line
+            prints it).
     """
 
     connect: str | None = None
     spawn: bool = False
+    serve: int | None = None
+    on_serve: Callable[[str], None] | None = None
 
     @property
     def live(self) -> bool:
-        return self.connect is not None or self.spawn
+        return self.connect is not None or self.spawn or self.serve is not None
 
 
 class RecordingSinks:
@@ -181,10 +302,14 @@ class RecordingSinks:
             if self.path.is_dir():
                 raise RecorderError(f"recording {self.path}: is a folder, expected a file name")
         self.rec = rr.RecordingStream(app_id, recording_id=recording_id)
+        self.server: WebViewerServer | None = None
+        self._servers: list[WebViewerServer] = []  # the served web viewer, for the finaliser
         self._open = True
         self._failure: str | None = None  # why the file could not be written, once it failed
         # dropped without close(): the partial file is removed, never published
-        self._finalizer = weakref.finalize(self, _discard, self.rec, self.partial, self.path)
+        self._finalizer = weakref.finalize(
+            self, _discard, self.rec, self.partial, self.path, self._servers
+        )
         try:
             sinks: list[rr.FileSink | rr.GrpcSink] = []
             if self.partial is not None:
@@ -194,8 +319,14 @@ class RecordingSinks:
                 sinks.append(rr.GrpcSink(f"rerun+http://{SPAWN_HOST}:{SPAWN_PORT}/proxy"))
             if viewer.connect is not None:
                 sinks.append(rr.GrpcSink(viewer.connect))
+            if viewer.serve is not None:
+                self.server = WebViewerServer(viewer.serve)
+                self._servers.append(self.server)
+                sinks.append(rr.GrpcSink(self.server.grpc_url))
             # the default blueprint goes into the file (a Blueprint store) and to every viewer
             self.rec.set_sinks(*sinks, default_blueprint=blueprint)
+            if self.server is not None and viewer.on_serve is not None:
+                viewer.on_serve(self.server.url)
         except BaseException as exc:
             # interrupted while opening (Ctrl-C, or SIGTERM / SIGHUP turned into it): the file is
             # finished and kept, as any later interrupt keeps it; any other error removes it
@@ -204,6 +335,7 @@ class RecordingSinks:
             else:
                 self._open = False
                 self._finalizer.detach()
+                self._stop_server()
             raise
 
     @property
@@ -262,6 +394,7 @@ class RecordingSinks:
                         os.replace(self.partial, self.path)
                         published = True
             finally:
+                self._stop_server()  # after the disconnect: everything was sent to it
                 if not published and self.partial is not None:
                     self.partial.unlink(missing_ok=True)
                     if failure is None:
@@ -270,6 +403,10 @@ class RecordingSinks:
                         )
         if failure is not None and publish:
             raise RecorderError(f"{failure}; not written, {self.partial} removed")
+
+    def _stop_server(self) -> None:
+        if self.server is not None:
+            self.server.stop()
 
     def _failed(self, exc: BaseException) -> str:
         where = self.partial if self.partial is not None else "the viewer"
@@ -293,11 +430,18 @@ def _disconnect(rec: rr.RecordingStream, *, failed: bool) -> None:
         rr.unregister_shutdown()
 
 
-def _discard(rec: rr.RecordingStream, partial: Path | None, path: Path | None) -> None:
+def _discard(
+    rec: rr.RecordingStream,
+    partial: Path | None,
+    path: Path | None,
+    servers: Sequence[WebViewerServer] = (),
+) -> None:
     try:
         rec.disconnect()
     except Exception:  # pragma: no cover - at interpreter exit Rerun may already be gone
         pass
+    for server in servers:
+        server.stop()
     if partial is not None:
         partial.unlink(missing_ok=True)
         log.warning("recording %s was never closed: discarded", path)

@@ -305,3 +305,77 @@ def test_a_model_without_that_camera_keeps_the_free_camera():
     assert handle.cam.type == mujoco.mjtCamera.mjCAMERA_FREE
     assert use_model_camera(handle, model, "side")
     assert handle.cam.fixedcamid == 0
+
+
+# ------------------------------------------------------------------------------------------------
+# --serve: Rerun's web viewer on 127.0.0.1 only, while the session runs
+
+
+def _listeners(port: int) -> list[str]:
+    """The local addresses (hex, as /proc/net/tcp{,6} write them) listening on ``port``."""
+    found = []
+    for table in ("/proc/net/tcp", "/proc/net/tcp6"):
+        with open(table) as f:
+            next(f)
+            for line in f:
+                fields = line.split()
+                addr, hexport = fields[1].rsplit(":", 1)
+                if int(hexport, 16) == port and fields[3] == "0A":  # 0A: LISTEN
+                    found.append(addr)
+    return found
+
+
+@pytest.mark.skipif(not Path("/proc/net/tcp").exists(), reason="reads /proc/net/tcp")
+def test_serve_listens_on_loopback_only_while_the_session_runs(tmp_path, monkeypatch, capsys):
+    import urllib.parse
+    import urllib.request
+
+    from teleop.cli import live
+
+    web = _free_port()
+    seen: dict[str, object] = {}
+    print_served = live._print_served
+
+    def served(url: str) -> None:  # called once both servers listen, before the session
+        parts = urllib.parse.urlsplit(url)
+        grpc = urllib.parse.urlsplit(urllib.parse.parse_qs(parts.query)["url"][0])
+        seen["url"], seen["grpc"] = url, grpc.port
+        seen["web_listeners"], seen["grpc_listeners"] = _listeners(web), _listeners(grpc.port)
+        with urllib.request.urlopen(url, timeout=30) as page:  # the viewer's page is served
+            seen["status"] = page.status
+        print_served(url)
+
+    monkeypatch.setattr(live, "_print_served", served)
+    rrd = tmp_path / "jog.rrd"
+    argv = ["jog", "--commands", "X+ 0.3; STOP 0.1", "--serve", str(web), "--rrd", str(rrd)]
+    assert main(argv) == 0
+    url = seen["url"]
+    assert isinstance(url, str) and url.startswith(f"http://127.0.0.1:{web}/?url=rerun%2Bhttp")
+    assert seen["status"] == 200
+    assert seen["web_listeners"] == ["0100007F"]  # 127.0.0.1, no 0.0.0.0 or ::
+    assert seen["grpc_listeners"] == ["0100007F"]
+    assert f"serving the session to a browser: open {url}" in capsys.readouterr().err
+    # the session ended cleanly: the file is complete, and the servers are gone
+    assert read_rrd(rrd)["world/tcp"]["Transform3D:translation"].shape[0] == 40
+    assert _listeners(web) == [] and _listeners(int(seen["grpc"])) == []  # type: ignore[arg-type]
+
+
+def test_serve_on_a_port_in_use_fails_with_one_line(tmp_path, capsys):
+    with socket.socket() as busy:
+        busy.bind(("127.0.0.1", 0))
+        busy.listen()
+        port = busy.getsockname()[1]
+        rrd = tmp_path / "x.rrd"
+        rc = main(["jog", "--commands", "X+ 0.1", "--serve", str(port), "--rrd", str(rrd)])
+    err = capsys.readouterr().err
+    assert rc == 2 and err.count("\n") == 1
+    assert f"--serve: 127.0.0.1:{port} is in use" in err and "--serve PORT" in err
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("bad", ["0", "70000", "x"])
+def test_serve_wants_a_port_number(bad, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["jog", "--commands", "X+ 0.1", "--serve", bad])
+    err = capsys.readouterr().err
+    assert exc.value.code == 2 and "--serve: expected a port number 1-65535" in err
