@@ -17,8 +17,10 @@ $(STAMP): pyproject.toml | $(PY)
 
 install: $(STAMP)
 
-# Chromium, for the check in a real browser (the slow test and check-viewer); Debian's package.
-viewer-deps:
+# Chromium, for the check in a real browser (the slow test and check-viewer); Debian's package;
+# and the check's Python side, the extra [viewer-check] (websockets, Pillow).
+viewer-deps: $(STAMP)
+	$(PY) -m pip install --quiet -e '.[viewer-check]'
 	@if ! command -v chromium >/dev/null; then \
 		if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
 			apt-get update -qq && apt-get install -y -qq --no-install-recommends chromium; \
@@ -47,7 +49,7 @@ test: system-deps $(STAMP)
 
 # The slow checks also run the optional backends: Ray (extra [cluster]) and MP4 video ([video]).
 test-slow: system-deps viewer-deps $(STAMP)
-	$(PY) -m pip install --quiet -e '.[test,lint,cluster,video]'
+	$(PY) -m pip install --quiet -e '.[test,lint,cluster,video,viewer-check]'
 	$(PY) -m pytest -q -m slow
 
 # Static checks: lint, formatting and types (all three clean is part of CI).
@@ -57,7 +59,8 @@ lint: $(STAMP)
 	$(VENV)/bin/mypy
 
 # The demo's recording in a real browser: served by `rerun --web-viewer` on loopback, screenshotted
-# in headless Chromium (software GL, 30-40 s), judged (the cell in the 3D view, plots beside it).
+# in headless Chromium (software GL), judged (the cell in the 3D view, plots beside it), then
+# watched until the whole session shows: the frames settle with the time cursor at the end.
 check-viewer: viewer-deps demo
 	$(PY) scripts/check_viewer.py out/demo.rrd --out out/viewer.png
 

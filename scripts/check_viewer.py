@@ -1,32 +1,39 @@
-"""Open a Rerun recording in the real web viewer, in headless Chromium, and check that it rendered.
+"""Open a Rerun recording in the real web viewer, in headless Chromium, and check that it shows
+the whole session.
 
     .venv/bin/python scripts/check_viewer.py out/demo.rrd [--out docs/images/viewer.png]
 
 Serves FILE with ``rerun --web-viewer`` on loopback, opens the viewer in Debian's Chromium
-(``apt-get install chromium``; software WebGL) through the DevTools protocol, waits until the
-screenshot shows the cell (the arm's orange) and the plots (many colours, not a blank or an error
-page), saves it, and exits 0; exit 1 if the viewer never rendered within ``--timeout`` seconds,
-2 on bad input. Only loopback addresses are used.
+(``apt-get install chromium``; software WebGL) through the DevTools protocol (the ``websockets``
+library; screenshots decoded by Pillow: the extra ``viewer-check``), waits until a screenshot
+shows the cell (the arm's orange) and the plots (many colours, not a blank or an error page),
+then until the whole session shows: two screenshots ``--settle`` seconds apart match (the file
+has finished loading) with the time cursor and the loaded data at the end of the time bar. It
+saves that screenshot and exits 0; exit 1 if that did not happen within ``--timeout`` seconds
+(the last frame is saved to look at), 2 on bad input. ``--render-only`` stops at the first
+rendered frame. Only loopback addresses are used.
 """
 
 from __future__ import annotations
 
 import argparse
 import base64
+import contextlib
+import io
 import json
 import os
 import shutil
 import signal
 import socket
-import struct
 import subprocess
 import sys
 import tempfile
 import time
 import urllib.parse
 import urllib.request
-import zlib
+from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -72,123 +79,40 @@ def free_port() -> int:
 
 
 class DevTools:
-    """A minimal client of Chrome's DevTools protocol over one WebSocket (RFC 6455, text frames)."""
+    """A client of Chrome's DevTools protocol over one WebSocket (the ``websockets`` library)."""
 
-    def __init__(self, ws_url: str, timeout_s: float = 30.0) -> None:
-        rest = ws_url.removeprefix("ws://")
-        hostport, path = rest.split("/", 1)
-        host, port = hostport.split(":")
-        self.sock = socket.create_connection((host, int(port)), timeout=timeout_s)
-        key = base64.b64encode(os.urandom(16)).decode()
-        self.sock.sendall(
-            (
-                f"GET /{path} HTTP/1.1\r\nHost: {hostport}\r\nUpgrade: websocket\r\n"
-                f"Connection: Upgrade\r\nSec-WebSocket-Key: {key}\r\n"
-                "Sec-WebSocket-Version: 13\r\n\r\n"
-            ).encode()
-        )
-        head = b""
-        while b"\r\n\r\n" not in head:
-            chunk = self.sock.recv(4096)
-            if not chunk:
-                raise ConnectionError("DevTools closed the connection during the handshake")
-            head += chunk
-        if b" 101 " not in head.split(b"\r\n", 1)[0]:
-            raise ConnectionError(f"DevTools refused the WebSocket: {head[:200]!r}")
-        self._buf = head.split(b"\r\n\r\n", 1)[1]
+    def __init__(self, ws: Any, timeout_s: float = 120.0) -> None:
+        self.ws = ws  # a websockets.sync.client.ClientConnection
+        self.timeout_s = timeout_s
         self._id = 0
 
-    def _recv_exact(self, n: int) -> bytes:
-        while len(self._buf) < n:
-            chunk = self.sock.recv(1 << 16)
-            if not chunk:
-                raise ConnectionError("DevTools closed the connection")
-            self._buf += chunk
-        out, self._buf = self._buf[:n], self._buf[n:]
-        return out
+    @classmethod
+    @contextlib.contextmanager
+    def open(cls, ws_url: str, timeout_s: float = 120.0) -> Iterator[DevTools]:
+        """Connect to a page's DevTools WebSocket; closed on leaving the ``with``."""
+        from websockets.sync.client import connect
 
-    def _recv_message(self) -> dict:
-        payload = b""
-        while True:
-            b0, b1 = self._recv_exact(2)
-            n = b1 & 0x7F
-            if n == 126:
-                (n,) = struct.unpack(">H", self._recv_exact(2))
-            elif n == 127:
-                (n,) = struct.unpack(">Q", self._recv_exact(8))
-            payload += self._recv_exact(n)
-            if b0 & 0x80:  # FIN
-                return json.loads(payload)
+        # a large screenshot is megabytes of base64: above websockets' 1 MiB default
+        with connect(ws_url, max_size=64 << 20, open_timeout=timeout_s) as ws:
+            yield cls(ws, timeout_s)
 
     def call(self, method: str, **params: object) -> dict:
         self._id += 1
-        data = json.dumps({"id": self._id, "method": method, "params": params}).encode()
-        n = len(data)
-        header = bytes([0x81])  # FIN + text
-        if n < 126:
-            header += bytes([0x80 | n])
-        elif n < 1 << 16:
-            header += bytes([0x80 | 126]) + struct.pack(">H", n)
-        else:
-            header += bytes([0x80 | 127]) + struct.pack(">Q", n)
-        mask = os.urandom(4)
-        masked = bytes(b ^ mask[i % 4] for i, b in enumerate(data))
-        self.sock.sendall(header + mask + masked)
-        while True:
-            msg = self._recv_message()
+        self.ws.send(json.dumps({"id": self._id, "method": method, "params": params}))
+        while True:  # events (Page.*) arrive in between; keep the answer to this call
+            msg = json.loads(self.ws.recv(timeout=self.timeout_s))
             if msg.get("id") == self._id:
                 if "error" in msg:
                     raise RuntimeError(f"DevTools {method}: {msg['error']}")
                 return msg.get("result", {})
 
-    def close(self) -> None:
-        self.sock.close()
-
 
 def decode_png(data: bytes) -> np.ndarray:
-    """An 8-bit RGB or RGBA PNG (what Chromium writes) as an (H, W, 3) uint8 array."""
-    if data[:8] != b"\x89PNG\r\n\x1a\n":
-        raise ValueError("not a PNG")
-    pos, idat, width, height, channels = 8, b"", 0, 0, 0
-    while pos < len(data):
-        (n,) = struct.unpack(">I", data[pos : pos + 4])
-        kind, body = data[pos + 4 : pos + 8], data[pos + 8 : pos + 8 + n]
-        if kind == b"IHDR":
-            width, height, depth, colour = struct.unpack(">IIBB", body[:10])
-            if depth != 8 or colour not in (2, 6):
-                raise ValueError(f"unsupported PNG: depth {depth}, colour type {colour}")
-            channels = 3 if colour == 2 else 4
-        elif kind == b"IDAT":
-            idat += body
-        pos += 12 + n
-    stride = width * channels
-    raw = np.frombuffer(zlib.decompress(idat), dtype=np.uint8).reshape(height, 1 + stride)
-    out = np.zeros((height, stride), dtype=np.int32)
-    prev = np.zeros(stride, dtype=np.int32)
-    for y in range(height):
-        f, line = raw[y, 0], raw[y, 1:].astype(np.int32)
-        if f == 0:
-            cur = line
-        elif f == 2:
-            cur = (line + prev) & 0xFF
-        else:  # sub, average, paeth depend on the pixel to the left: per pixel
-            cur = np.zeros(stride, dtype=np.int32)
-            for x in range(stride):
-                a = cur[x - channels] if x >= channels else 0
-                b = prev[x]
-                if f == 1:
-                    pred = a
-                elif f == 3:
-                    pred = (a + b) >> 1
-                else:
-                    c = prev[x - channels] if x >= channels else 0
-                    p = a + b - c
-                    pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
-                    pred = a if pa <= pb and pa <= pc else (b if pb <= pc else c)
-                cur[x] = (line[x] + pred) & 0xFF
-        out[y] = cur
-        prev = cur
-    return out.reshape(height, width, channels)[:, :, :3].astype(np.uint8)
+    """A PNG (what Chromium writes) as an (H, W, 3) uint8 array."""
+    from PIL import Image
+
+    with Image.open(io.BytesIO(data)) as img:
+        return np.asarray(img.convert("RGB"), dtype=np.uint8)
 
 
 CELL_VIEW_WIDTH = 0.6
@@ -221,16 +145,123 @@ def judge(img: np.ndarray) -> tuple[bool, str]:
     )
 
 
+TIME_PANEL_PX = 48
+"""The height of the strip at the bottom of the window that holds the collapsed time panel."""
+CURSOR_PX = 11
+"""How far above the time bar the cursor's marker reaches [px]."""
+AT_END = (0.98, 1.02)
+"""The positions of the time cursor along the data of the time bar (0 start, 1 end) that count
+as the end of the recording."""
+
+
+def _dark(img: np.ndarray) -> np.ndarray:
+    return img.astype(np.int32).sum(axis=2) < 200
+
+
+def _longest_run(cols: np.ndarray, gap: int = 4) -> tuple[int, int] | None:
+    """The first and last index of the longest run of true values, gaps of ``gap`` allowed."""
+    idx = np.flatnonzero(cols)
+    if idx.size == 0:
+        return None
+    breaks = np.flatnonzero(np.diff(idx) > gap + 1)
+    starts = np.concatenate([[0], breaks + 1])
+    ends = np.concatenate([breaks, [idx.size - 1]])
+    k = int(np.argmax(idx[ends] - idx[starts]))
+    return int(idx[starts[k]]), int(idx[ends[k]])
+
+
+def time_cursor(img: np.ndarray) -> tuple[float | None, float | None, str]:
+    """Where the time cursor is along the time bar of the collapsed time panel, and how far the
+    bar's data (the thick part of the bar: what the viewer has loaded) reaches: fractions of the
+    bar, 0 at its start, 1 at its end (``None`` when not found), and a readout.
+
+    The bar is the long thin dark line in the bottom strip (:data:`TIME_PANEL_PX`), the data the
+    thicker dark band on it, the cursor the dark marker just above them (within
+    :data:`CURSOR_PX`; higher up are the tick labels of the plot above the panel).
+    """
+    strip = _dark(img[-TIME_PANEL_PX:])
+    w = strip.shape[1]
+    counts = strip.sum(axis=1)
+    line = np.flatnonzero(counts >= 0.35 * w)
+    bar = None if line.size == 0 else _longest_run(strip[line].any(axis=0))
+    if bar is None or bar[1] - bar[0] < 0.3 * w:
+        return None, None, "no time bar in the time panel"
+    left, right = bar
+    span = right - left
+    # the data band: columns where the bar is thick (3 px or more), around the line
+    lo, hi = max(line[0] - 6, 0), min(line[-1] + 7, len(counts))
+    thick = strip[lo:hi, left : right + 1].sum(axis=0) >= 3
+    run = _longest_run(thick)
+    data = None if run is None or run[1] - run[0] < 0.02 * w else run[1] / span
+    rows = np.flatnonzero(counts[lo:hi] >= 0.05 * w)
+    top = lo + int(rows[0]) if rows.size else int(line[0])
+    above = strip[max(top - CURSOR_PX, 0) : top, left : right + 8]
+    marker = np.flatnonzero(above.any(axis=0))
+    cursor = None if marker.size == 0 else (float(np.median(marker))) / span
+    readout = (
+        ("no time cursor" if cursor is None else f"time cursor at {cursor:.3f}")
+        + " and "
+        + ("no data" if data is None else f"data to {data:.3f}")
+        + " of the time bar"
+    )
+    return cursor, data, readout
+
+
+def at_end(cursor: float | None, data: float | None) -> bool:
+    """Whether the time cursor and the data both reach the end of the time bar (:data:`AT_END`):
+    the whole recording is loaded and shown up to its last sample."""
+    lo, hi = AT_END
+    return cursor is not None and data is not None and lo <= cursor <= hi and lo <= data <= hi
+
+
+def settled(a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether two screenshots show the same plots and time panel (the recording has finished
+    loading): the right-hand column and the time panel, below the top bar (whose latency
+    readout changes all the time), differ by less than 0.5 grey level on average."""
+    split = int(a.shape[1] * CELL_VIEW_WIDTH)
+    top = TIME_PANEL_PX  # the top bar is about as high as the time panel
+    plots = (slice(top, None), slice(split, None))
+    diff = np.abs(a[plots].astype(np.int32) - b[plots].astype(np.int32)).mean()
+    return bool(diff < 0.5)
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
     p.add_argument("rrd", type=Path)
     p.add_argument("--out", type=Path, default=Path("out/viewer.png"))
-    p.add_argument("--timeout", type=float, default=150.0, help="seconds to wait for the render")
+    p.add_argument(
+        "--timeout", type=float, default=600.0, help="seconds to wait for the whole session"
+    )
+    p.add_argument(
+        "--settle",
+        type=float,
+        default=20.0,
+        help="seconds between two screenshots that must match (the recording finished loading)",
+    )
+    p.add_argument(
+        "--render-only",
+        action="store_true",
+        help="stop at the first rendered frame; do not wait for the whole session",
+    )
     p.add_argument("--width", type=int, default=1280)
     p.add_argument("--height", type=int, default=800)
     args = p.parse_args(argv)
+    for name in ("timeout", "settle"):
+        if not getattr(args, name) > 0:
+            print(f"check_viewer: error: --{name}: expected seconds > 0", file=sys.stderr)
+            return 2
     if not args.rrd.is_file():
         print(f"check_viewer: error: {args.rrd}: no such recording", file=sys.stderr)
+        return 2
+    try:
+        import PIL  # noqa: F401
+        import websockets  # noqa: F401
+    except ImportError as exc:
+        print(
+            f"check_viewer: error: needs the extra 'viewer-check' ({exc.name} is missing): "
+            "pip install -e '.[viewer-check]' (make viewer-deps)",
+            file=sys.stderr,
+        )
         return 2
     chromium = shutil.which("chromium") or shutil.which("chromium-browser")
     rerun = Path(sys.executable).with_name("rerun")
@@ -281,34 +312,58 @@ def _check(args: argparse.Namespace, web: int, grpc: int, cdp: int) -> int:
                 print("check_viewer: failed: Chromium's DevTools never answered", file=sys.stderr)
                 return 1
             time.sleep(0.5)
-    tools = DevTools(pages[0]["webSocketDebuggerUrl"])
     proxy = urllib.parse.quote(f"rerun+http://{HOST}:{grpc}/proxy", safe="")
     url = f"http://{HOST}:{web}/?url={proxy}"
+    with DevTools.open(pages[0]["webSocketDebuggerUrl"]) as tools:
+        return _watch(args, tools, url, t0)
+
+
+def _watch(args: argparse.Namespace, tools: DevTools, url: str, t0: float) -> int:
+    """Open ``url`` and screenshot it until the whole session shows (or the render, with
+    ``--render-only``), saving that frame; 0 then, 1 on ``--timeout``."""
     tools.call("Page.enable")
     tools.call("Page.navigate", url=url)
     why = "no screenshot yet"
+    rendered: float | None = None
+    last: np.ndarray | None = None
+    last_png = b""
     while time.monotonic() - t0 < args.timeout:
-        time.sleep(5)
-        shot = tools.call("Page.captureScreenshot", format="png")
-        img = decode_png(base64.b64decode(shot["data"]))
+        time.sleep(5 if rendered is None else args.settle)
+        data = base64.b64decode(tools.call("Page.captureScreenshot", format="png")["data"])
+        img = decode_png(data)
         ok, why = judge(img)
+        cursor, data_end, where = time_cursor(img)
+        why = f"{why}; {where}"
         print(f"  {time.monotonic() - t0:5.1f} s: {why}", file=sys.stderr)
-        if ok:
-            time.sleep(5)  # let the last panels settle, then keep that frame
-            shot = tools.call("Page.captureScreenshot", format="png")
-            args.out.parent.mkdir(parents=True, exist_ok=True)
-            tmp = args.out.with_name(args.out.name + ".tmp")
-            tmp.write_bytes(base64.b64decode(shot["data"]))
-            tmp.replace(args.out)
+        if not ok:
+            continue
+        if rendered is None:
+            rendered = time.monotonic() - t0
+        done = args.render_only or (
+            last is not None and settled(last, img) and at_end(cursor, data_end)
+        )
+        last, last_png = img, data
+        if done:
+            _save(args.out, data)
+            whole = "" if args.render_only else ", the whole session loaded, cursor at the end"
             print(
-                f"viewer rendered {args.rrd} in {time.monotonic() - t0:.0f} s ({why}): {args.out}"
+                f"viewer rendered {args.rrd} in {rendered:.0f} s{whole} "
+                f"({time.monotonic() - t0:.0f} s; {why}): {args.out}"
             )
-            tools.close()
             return 0
-    tools.close()
-    print(f"check_viewer: failed: the viewer did not render within {args.timeout:.0f} s ({why})",
+    if last_png:  # the last rendered frame, to look at
+        _save(args.out, last_png)
+    what = "render" if rendered is None else "settle with the time cursor at the end"
+    print(f"check_viewer: failed: the viewer did not {what} within {args.timeout:.0f} s ({why})",
           file=sys.stderr)  # fmt: skip
     return 1
+
+
+def _save(out: Path, png: bytes) -> None:
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(out.name + ".tmp")
+    tmp.write_bytes(png)
+    tmp.replace(out)
 
 
 if __name__ == "__main__":
