@@ -1,8 +1,8 @@
 """The recording in a real browser: ``scripts/check_viewer.py`` judges screenshots of Rerun's web
 viewer. Fast: the judgements on made-up screenshots (the cell and plots; where the time cursor
-and the loaded data are on the time bar; whether two frames settled). Slow: a short demo
-recording served with ``rerun --web-viewer`` and rendered in headless Chromium (software GL), as
-``make check-viewer`` does with ``out/demo.rrd``, until the whole session shows."""
+and the loaded data are on the time bar; whether two frames settled). Slow: a short session's
+recording (6 s of ``run``) served with ``rerun --web-viewer`` and rendered in headless Chromium
+(software GL), as ``make check-viewer`` does with the demo's, until the whole session shows."""
 
 from __future__ import annotations
 
@@ -97,24 +97,32 @@ def test_two_frames_settle_when_the_plots_and_time_panel_match():
 
 @pytest.mark.slow
 @pytest.mark.skipif(shutil.which("chromium") is None, reason="needs chromium")
-def test_the_demos_recording_renders_in_the_web_viewer(tmp_path):
+def test_a_finished_session_shows_whole_in_the_web_viewer(tmp_path, small_spotter_files):
+    """A 6 s session (``run`` replaying a test recording through a small spotter: every view has
+    data) in the browser: rendered, then settled with the time cursor and the data at the end."""
     pytest.importorskip("websockets")
     pytest.importorskip("PIL")
     env = dict(os.environ, PYTHONPATH=str(ROOT), RERUN_ANALYTICS="false")
-    demo = [sys.executable, "-m", "teleop.cli.main", "demo", "--task", "pick-place"]
-    subprocess.run([*demo, "--out", str(tmp_path), "--quiet"], check=True, env=env, cwd=ROOT)
-    rrd = tmp_path / "demo.rrd"
+    rrd = tmp_path / "run.rrd"
+    run = [sys.executable, "-m", "teleop.cli.main", "run", "--quiet", "--duration", "6"]
+    glove = f"replay:{small_spotter_files['test']}"
+    model = str(small_spotter_files["model"])
+    argv = [*run, "--glove", glove, "--model", model, "--rrd", str(rrd)]
+    subprocess.run(argv, check=True, env=env, cwd=ROOT, capture_output=True)
     shot = tmp_path / "viewer.png"
+    check = [sys.executable, str(ROOT / "scripts" / "check_viewer.py"), str(rrd)]
     proc = subprocess.run(
-        [sys.executable, str(ROOT / "scripts" / "check_viewer.py"), str(rrd), "--out", str(shot)],
+        [*check, "--out", str(shot), "--timeout", "600"],
         capture_output=True,
         text=True,
         env=env,
-        timeout=400,
+        timeout=700,
     )
     assert proc.returncode == 0, proc.stderr
-    assert "viewer rendered" in proc.stdout
     assert "the whole session loaded, cursor at the end" in proc.stdout
     cv = _script("check_viewer")
-    ok, why = cv.judge(cv.decode_png(shot.read_bytes()))
+    img = cv.decode_png(shot.read_bytes())
+    ok, why = cv.judge(img)
     assert ok, why
+    cursor, data, why = cv.time_cursor(img)
+    assert cv.at_end(cursor, data), why
