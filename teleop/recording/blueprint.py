@@ -11,8 +11,8 @@ entity, so the floor makes the arm a speck. :func:`cell_blueprint` is the layout
     |  boxes, TCP path, held box     +------------------------+
     |  (camera on the table)         | net 1 / net 2 outputs  |
     |                                +------------------------+
-    +--------------------------------+ gesture|command|status|
-    |  TCP x, y, z [m]               | grip (4 logs, changes) |
+    +--------------------------------+ gesture, command,      |
+    |  TCP x, y, z [m]               | status, grip (changes) |
     +--------------------------------+------------------------+
 
 :func:`experiment_blueprint` lays out one experiment file (``reproduce --rrd``,
@@ -27,8 +27,7 @@ a live session keeps the cursor on the newest sample), and every plot shows its 
 (:data:`WHOLE_TIMELINE`) rather than the data up to the cursor. Plots of many series (the 22 glove
 angles, a net's outputs) hide their legend, which would cover most of the plot (hover a line for
 its name); plots of a few series keep a legend in the top-left corner. Text logs show the session
-time, the entity and the text, without the log-level column; the session's four change-only logs
-are four small views side by side, each named after its entity, without the entity column.
+time, the entity and the text, without the log-level column.
 """
 
 from __future__ import annotations
@@ -56,14 +55,12 @@ CAMERA_LOOK_AT_M = (0.42, 0.02, 0.38)
 """What it looks at [m, world]: between the arm's base and the table's centre, at table height."""
 
 TEXT_ENTITIES = (
-    ("gesture", "spotting/gesture"),
-    ("command", "teleop/command"),
-    ("status", "teleop/status"),
-    ("grip", "teleop/attached"),
+    "spotting/gesture",
+    "teleop/command",
+    "teleop/status",
+    "teleop/attached",
 )
-"""The change-only text logs of a session (view name, entity), in the order of the log views:
-one view each, side by side, so that no entity column is needed (the viewer's table columns have
-a fixed width, and the entity paths were cut to ``/tel…``)."""
+"""The change-only text logs of a session, in the order of the log view."""
 
 MANY = 99
 """The series count of a plot whose count depends on the model (a net's outputs: one per class):
@@ -119,11 +116,8 @@ def plot(
     )
 
 
-def text_log(
-    name: str, contents: Sequence[str], timeline: str = SIM_TIME, *, entity: bool = True
-) -> rrb.TextLogView:
-    """A text log with the columns that fit beside the plots: ``timeline``, the entity (unless
-    not ``entity``: a view of one entity, named after it) and the text."""
+def text_log(name: str, contents: Sequence[str], timeline: str = SIM_TIME) -> rrb.TextLogView:
+    """A text log with the columns that fit beside the plots: ``timeline``, entity, text."""
     return rrb.TextLogView(
         name=name,
         contents=list(contents),
@@ -134,7 +128,7 @@ def text_log(
                 *(TimelineColumn(t, visible=False) for t in OTHER_TIMELINES if t != timeline),
             ],
             text_log_columns=[
-                TextLogColumn("entitypath", visible=entity),
+                TextLogColumn("entitypath"),
                 TextLogColumn("loglevel", visible=False),
                 TextLogColumn("body"),
             ],
@@ -169,7 +163,7 @@ def cell_blueprint() -> rrb.Blueprint:
         plot("button, fresh gesture", contents=["glove/button", "spotting/fresh"], series=2),
         plot("net 1 (gestures)", origin="spotting/net1", series=MANY),
         plot("net 2 (non-gestures)", origin="spotting/net2", series=MANY),
-        rrb.Horizontal(*(text_log(n, [e], entity=False) for n, e in TEXT_ENTITIES)),
+        text_log("gesture · command · status · grip", TEXT_ENTITIES),
         row_shares=[2, 1, 2, 1.5, 2],
     )
     return rrb.Blueprint(

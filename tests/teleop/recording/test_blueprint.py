@@ -61,34 +61,13 @@ def test_busy_plots_hide_their_legend_small_ones_keep_it_in_a_corner():
     assert 3 <= LEGEND_MAX_SERIES < 22
 
 
-def _columns(log: rrb.TextLogView) -> tuple[list[str], list[int]]:
-    """The visible time lines and the visible kinds (1 entity path, 2 log level, 3 body)."""
+def test_text_logs_show_time_entity_and_text_only():
+    views = [v for v in _views(cell_blueprint().root_container) if isinstance(v, rrb.TextLogView)]
+    (log,) = views
     cols = log.properties["TextLogColumns"]
     timelines = cols.timeline_columns.as_arrow_array().to_pylist()
+    assert [t["timeline"] for t in timelines if t["visible"]] == ["sim_time"]
     assert {"log_time", "log_tick"} <= {t["timeline"] for t in timelines if not t["visible"]}
     kinds = cols.text_log_columns.as_arrow_array().to_pylist()
-    return [t["timeline"] for t in timelines if t["visible"]], [
-        k["kind"] for k in kinds if k["visible"]
-    ]
-
-
-def test_the_session_logs_are_one_view_each_with_time_and_text_only():
-    logs = [v for v in _views(cell_blueprint().root_container) if isinstance(v, rrb.TextLogView)]
-    assert [v.name for v in logs] == ["gesture", "command", "status", "grip"]
-    assert [v.contents for v in logs] == [
-        ["spotting/gesture"],
-        ["teleop/command"],
-        ["teleop/status"],
-        ["teleop/attached"],
-    ]
-    for log in logs:
-        assert _columns(log) == (["sim_time"], [3])
-
-
-def test_the_experiment_log_keeps_its_entity_column():
-    (log,) = [
-        v
-        for v in _views(experiment_blueprint(["a"]).root_container)
-        if isinstance(v, rrb.TextLogView)
-    ]
-    assert _columns(log) == (["sample"], [1, 3])
+    # kinds: 1 entity path, 2 log level, 3 body
+    assert [k["kind"] for k in kinds if k["visible"]] == [1, 3]
