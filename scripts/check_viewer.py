@@ -271,6 +271,8 @@ def main(argv: list[str] | None = None) -> int:
             file=sys.stderr,
         )
         return 2
+    # SIGTERM as an exit, so that the viewer and the browser are stopped on the way out
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
     web, grpc, cdp = free_port(), free_port(), free_port()
     env = dict(os.environ, RERUN_ANALYTICS="false")
     procs: list[subprocess.Popen] = []
