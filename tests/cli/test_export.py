@@ -64,6 +64,7 @@ def test_export_task_replaces_each_episode_s_task(run_episode, tmp_path):
         ),
         (["demo", "--out", "{d}/o", "--dataset", "{d}/full"], "not an empty folder"),
         (["demo", "--out", "{d}/o", "--episodes", "2", "--video", "{d}/v.mp4"], "for one session"),
+        (["demo", "--out", "{d}/o", "--episodes", "2", "--serve"], "--serve is for one session"),
         (["demo", "--out", "{d}/o", "--episode", "{d}/e.txt"], "expected a .npz episode file"),
     ],
 )
