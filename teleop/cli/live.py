@@ -1,18 +1,23 @@
-"""Seeing a session while it runs: ``--spawn``, ``--connect ADDR``, ``--viewer mujoco``, and
-``--video PATH.mp4`` (shared by ``run``, ``jog`` and ``demo``).
+"""Seeing a session while it runs: ``--spawn``, ``--connect ADDR``, ``--serve [PORT]``,
+``--viewer mujoco``, and ``--video PATH.mp4`` (shared by ``run``, ``jog`` and ``demo``).
 
 - ``--spawn`` starts a native Rerun viewer and streams to it; ``--connect ADDR`` streams to a
-  running one (``rerun``, ``rerun --serve-web``): both go with or without ``--rrd``, and the
-  recording gets the same blueprint as the file (:func:`recorder_for`).
-- ``--viewer mujoco`` opens MuJoCo's passive viewer on the cell and paces the simulation to
-  real time, as mink's examples do (:class:`MujocoWindow`).
+  running one (``rerun``, ``rerun --serve-web``); ``--serve [PORT]`` serves Rerun's web viewer on
+  ``http://127.0.0.1:PORT`` (default 9090) while the session runs and prints the page to open
+  (:class:`~teleop.recording.sinks.WebViewerServer`; loopback only: from another machine, tunnel
+  it, e.g. ``ssh -L 9090:127.0.0.1:9090``). All go with or without ``--rrd`` and with each other,
+  and the recording gets the same blueprint as the file (:func:`recorder_for`).
+- ``--viewer mujoco`` opens MuJoCo's passive viewer on the cell, looking through the model's
+  ``overview`` camera (:func:`use_model_camera`; MuJoCo's free camera would frame the whole
+  model, the arm cropped behind the viewer's panels), and paces the simulation to real time, as
+  mink's examples do (:class:`MujocoWindow`).
 - ``--video PATH.mp4`` renders the model camera offscreen at 30 fps
   (:class:`~teleop.sim.video.CellVideo`).
 - :func:`viewing_hint` is the printed command that opens a finished recording.
 
 A window needs a display: without ``DISPLAY``/``WAYLAND_DISPLAY``, ``--spawn`` and ``--viewer
-mujoco`` fail before any work with one line and exit status 2. Headless use without these
-options is unchanged.
+mujoco`` fail before any work with one line and exit status 2 (``--serve`` needs none). Headless
+use without these options is unchanged.
 """
 
 from __future__ import annotations
@@ -40,14 +45,26 @@ __all__ = [
     "has_display",
     "open_video",
     "prepare_offscreen",
+    "serve_port",
     "recorder_for",
     "rerun_command",
+    "use_model_camera",
     "viewer_target",
     "viewing_hint",
 ]
 
 DEFAULT_GRPC_PORT = 9876
 """The port of a Rerun viewer's gRPC server (``rerun`` without options)."""
+SERVE_PORT = 9090
+"""The web viewer's HTTP port of ``--serve`` without one (Rerun's default;
+:data:`teleop.recording.sinks.SERVE_PORT`, not imported here: the parser stays light)."""
+
+
+def serve_port(text: str) -> int:
+    """The HTTP port of ``--serve PORT``: 1-65535."""
+    if not text.strip().isdigit() or not 0 < int(text) < 65536:
+        raise argparse.ArgumentTypeError(f"expected a port number 1-65535, got {text!r}")
+    return int(text)
 
 
 def add_live_arguments(parser: argparse.ArgumentParser, *, video: bool = True) -> None:
@@ -60,6 +77,17 @@ def add_live_arguments(parser: argparse.ArgumentParser, *, video: bool = True) -
         metavar="ADDR",
         type=connect_url,
         help="stream to a running Rerun viewer: rerun+http://HOST:PORT/proxy, HOST:PORT or PORT",
+    )
+    parser.add_argument(
+        "--serve",
+        metavar="PORT",
+        nargs="?",
+        const=SERVE_PORT,
+        type=serve_port,
+        help=(
+            f"serve the session to a browser while it runs: Rerun's web viewer on "
+            f"http://127.0.0.1:PORT (default {SERVE_PORT}; this machine only), the page printed"
+        ),
     )
     parser.add_argument(
         "--viewer",
@@ -164,7 +192,17 @@ def viewer_target(args: argparse.Namespace) -> ViewerTarget:
         _need_display("--spawn")
     if getattr(args, "viewer", None) == "mujoco":
         _need_display("--viewer mujoco")
-    return ViewerTarget(connect=getattr(args, "connect", None), spawn=spawn)
+    return ViewerTarget(
+        connect=getattr(args, "connect", None),
+        spawn=spawn,
+        serve=getattr(args, "serve", None),
+        on_serve=_print_served,
+    )
+
+
+def _print_served(url: str) -> None:
+    # stderr: stdout may carry --json -
+    print(f"serving the session to a browser: open {url}", file=sys.stderr, flush=True)
 
 
 def recorder_for(args: argparse.Namespace, rrd: Path | str | None) -> Recorder:
@@ -205,6 +243,31 @@ def open_video(args: argparse.Namespace, model: Any) -> CellVideo | None:
         raise UsageError(f"--video {path}: {exc}") from None
 
 
+def use_model_camera(handle: Any, model: Any, name: str | None = None) -> bool:
+    """Point a MuJoCo viewer handle's camera through the model's camera ``name`` (default
+    :data:`teleop.sim.render.DEFAULT_CAMERA`, ``overview``), as a fixed camera.
+
+    Args:
+        handle: a viewer handle with a ``cam`` (``mujoco.MjvCamera``) and ``lock()``, as
+            ``mujoco.viewer.launch_passive`` returns.
+        model: the ``MjModel`` the viewer shows.
+
+    Returns:
+        whether the model has that camera (without it the viewer's free camera is kept).
+    """
+    import mujoco
+
+    from teleop.sim.render import DEFAULT_CAMERA
+
+    cam_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, name or DEFAULT_CAMERA)
+    if cam_id < 0:
+        return False
+    with handle.lock():  # the viewer's thread reads the camera while it renders
+        handle.cam.type = mujoco.mjtCamera.mjCAMERA_FIXED
+        handle.cam.fixedcamid = cam_id
+    return True
+
+
 class MujocoWindow:
     """MuJoCo's passive viewer on a model and its data, synced after each control tick and paced
     so simulated time runs no faster than the wall clock.
@@ -218,6 +281,7 @@ class MujocoWindow:
         import mujoco.viewer
 
         self._handle = mujoco.viewer.launch_passive(model, data)
+        use_model_camera(self._handle, model)
         self._wall0 = time.perf_counter()
 
     @property
