@@ -78,7 +78,7 @@ class JsonTarget:
 
     def write(self, data: object) -> None:
         """Write ``data`` as JSON (NaN and infinities as ``null``)."""
-        text = json.dumps(_finite(data), indent=2, default=_default) + "\n"
+        text = dumps_compact(_finite(data)) + "\n"
         if self.path is None:
             out = self.stream if self.stream is not None else sys.stdout
             out.write(text)
@@ -87,6 +87,36 @@ class JsonTarget:
         self.check()
         with atomic_write(self.path, "w", encoding="utf-8") as f:
             f.write(text)
+
+
+def _row(obj: object) -> bool:
+    """Scalars only, or a list of scalars: what a list or a row prints on one line."""
+    if isinstance(obj, list):
+        return all(not isinstance(v, (list, dict)) for v in obj)
+    return not isinstance(obj, dict)
+
+
+def dumps_compact(data: object, indent: int = 2) -> str:
+    """JSON indented like ``json.dumps(indent=2)``, but with each list of scalars, and each element
+    of a list that is a dict of such values (one tick of a per-tick trace), on one line: a long
+    trace is a line a tick instead of some twenty, and a summary still reads a key a line.
+    ``json.loads`` gives back exactly what it gives for ``json.dumps``."""
+    plain = json.loads(json.dumps(data, default=_default))
+
+    def fmt(obj: object, depth: int, element: bool) -> str:
+        if _row(obj) or (element and isinstance(obj, dict) and all(_row(v) for v in obj.values())):
+            return json.dumps(obj, separators=(", ", ": "))
+        pad, inner = " " * (indent * depth), " " * (indent * (depth + 1))
+        if isinstance(obj, dict):
+            if not obj:
+                return "{}"
+            items = [f"{inner}{json.dumps(k)}: {fmt(v, depth + 1, False)}" for k, v in obj.items()]
+            return "{\n" + ",\n".join(items) + "\n" + pad + "}"
+        assert isinstance(obj, list)
+        rows = [inner + fmt(v, depth + 1, True) for v in obj]
+        return "[\n" + ",\n".join(rows) + "\n" + pad + "]"
+
+    return fmt(plain, 0, False)
 
 
 def add_common(

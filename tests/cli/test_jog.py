@@ -40,6 +40,26 @@ def test_jog_writes_samples_and_summary_as_the_issue_gives(tmp_path, capsys):
     assert summary["final_tcp_pos"][0] - samples[0]["tcp_pos"][0] == pytest.approx(0.06, rel=0.02)
     assert 0.09 < summary["max_tcp_speed_mps"] < 0.102
     assert "jog: 130 ticks" in capsys.readouterr().out
+    lines = out.read_text().splitlines()  # compact: a line a tick, the summary a key a line
+    assert len(lines) < 130 + 40  # indented, it was some 3 300 lines
+    assert any(line.strip().startswith('"max_tcp_speed_mps": ') for line in lines)
+
+
+def test_compact_json_reads_back_as_the_plain_dump():
+    from teleop.cli.common import dumps_compact
+
+    doc = {
+        "samples": [{"t": 0.01, "q": [0.5, -1.0], "s": "OK", "a": None}] * 3,
+        "summary": {"n": 3, "box": {"pos": [1.0, 2.0]}, "seen": ["OK"], "none": {}},
+        "grid": [[1, 2], [3, 4]],
+        "name": "caf\u00e9",
+    }
+    text = dumps_compact(doc)
+    assert json.loads(text) == json.loads(json.dumps(doc))
+    lines = text.splitlines()
+    assert len(lines) == 20  # ticks and lists a line each; dicts outside lists indented
+    assert lines[2] == '    {"t": 0.01, "q": [0.5, -1.0], "s": "OK", "a": null},'
+    assert lines[8:11] == ['    "box": {', '      "pos": [1.0, 2.0]', "    },"]
 
 
 def test_jog_latched_mode_and_speed(tmp_path):
