@@ -17,10 +17,10 @@ DESCRIPTION = (
     "Runs a command script on the MuJoCo cell: each entry is a command held for that many seconds "
     "(motion commands arrive once per 15 ms glove sample, one-shot commands SAVE_POSE, VACUUM_ON "
     "and VACUUM_OFF fire once; NONE sends nothing). The control loop runs at 100 Hz with 2 ms "
-    "physics. Prints a one-line summary; --json writes every control tick, a line each (t, command, status, "
-    "tcp_pos, tcp_quat [w,x,y,z], q, attached) and a summary; --rrd writes a Rerun recording, "
-    "--spawn/--connect stream it to a viewer, --viewer mujoco shows MuJoCo's viewer, --video "
-    "renders an MP4."
+    "physics. Prints a one-line summary; --json writes every control tick, a line each (t, "
+    "command, status, tcp_pos, tcp_quat [w,x,y,z], q, attached) and a summary; --rrd writes a "
+    "Rerun recording, --spawn/--connect stream it to a viewer, --viewer mujoco shows MuJoCo's "
+    "viewer, --video renders an MP4."
 )
 
 MAX_SCRIPT_S = 600.0
