@@ -16,6 +16,7 @@ import numpy as np
 from glove.atomic import atomic_write
 from glove.errors import CalibrationError
 from glove.layout import N_SENSORS, RANGE_HI_DEG, RANGE_LO_DEG
+from glove.validation import check_text, loads_json, read_regular_file, require_str
 
 RAW_MIN = 1
 """Smallest raw byte a sensor reports (0 ends a record)."""
@@ -25,7 +26,7 @@ RAW_MAX = 255
 def _vector(name: str, values: object) -> np.ndarray:
     try:
         arr = np.array(values, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
+    except (TypeError, ValueError, OverflowError) as exc:
         raise CalibrationError(
             f"calibration {name}: expected {N_SENSORS} numbers ({exc})"
         ) from None
@@ -65,6 +66,8 @@ class Calibration:
         object.__setattr__(self, "gain_deg_per_count", gain)
         object.__setattr__(self, "offset_deg", offset)
         object.__setattr__(self, "user", str(self.user))
+        # a lone surrogate would be written but refused on loading
+        check_text(self.user, "user", "calibration", CalibrationError, control_ok=True)
 
     @classmethod
     def default(cls) -> Calibration:
@@ -105,6 +108,7 @@ class Calibration:
         missing = [k for k in ("gain_deg_per_count", "offset_deg") if k not in d]
         if missing:
             raise CalibrationError(f"{where}: missing field(s) {', '.join(missing)}")
+        require_str(d, "user", where, CalibrationError, default="default", control_ok=True)
         try:
             return cls(d["gain_deg_per_count"], d["offset_deg"], d.get("user", "default"))
         except CalibrationError as exc:
@@ -121,13 +125,10 @@ class Calibration:
     @classmethod
     def load(cls, path: str | os.PathLike) -> Calibration:
         path = Path(path)
-        try:
-            d = json.loads(path.read_text())
-        except FileNotFoundError:
-            raise CalibrationError(f"{path}: no such calibration file") from None
-        except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as exc:
-            why = "nested too deeply" if isinstance(exc, RecursionError) else exc
-            raise CalibrationError(f"{path}: not a JSON calibration file ({why})") from None
+        if not path.exists():
+            raise CalibrationError(f"{path}: no such calibration file")
+        data = read_regular_file(path, str(path), CalibrationError, max_bytes=2**20)
+        d = loads_json(data, str(path), CalibrationError, refusal="not a JSON calibration file")
         return cls.from_dict(d, where=str(path))
 
     def __eq__(self, other: object) -> bool:

@@ -26,6 +26,7 @@ from typing import Any, NoReturn
 import numpy as np
 
 from glove.atomic import atomic_write
+from glove.validation import check_regular_file, loads_json
 
 HEADER_MEMBER = "header"
 FORMAT_MEMBER = "format"
@@ -77,6 +78,9 @@ class ArchiveSpec:
         optional: members a file may hold; any other member is refused.
         compressed: write with ``np.savez_compressed`` (else ``np.savez``).
         header: where the format name and version live.
+        max_bytes: the largest total uncompressed size of the members (1 GiB: 70 hours of a
+            recording with raw counts); a larger archive (a zip bomb) is refused before anything
+            is decompressed.
     """
 
     name: str
@@ -86,6 +90,7 @@ class ArchiveSpec:
     optional: tuple[str, ...] = ()
     compressed: bool = True
     header: HeaderStyle = HeaderStyle.JSON
+    max_bytes: int = 2**30
 
     @property
     def header_members(self) -> tuple[str, ...]:
@@ -158,6 +163,7 @@ def read_archive(path: str | os.PathLike, spec: ArchiveSpec, error: type[Excepti
         fail(f"no such {spec.noun} file")
     if path.is_dir():
         fail(f"is a folder, expected a {spec.noun} file (.npz)")
+    check_regular_file(path, where, error)
     unreadable = f"not a readable .npz {spec.noun}"
     try:
         with open(path, "rb") as f:
@@ -166,6 +172,7 @@ def read_archive(path: str | os.PathLike, spec: ArchiveSpec, error: type[Excepti
         fail(f"cannot be read ({exc})")
     if why is not None:
         fail(f"{unreadable} ({why})")
+    _check_sizes(path, spec, unreadable, fail)
     try:
         with np.load(path, allow_pickle=False) as z:
             arrays = {k: z[k] for k in z.files}
@@ -180,7 +187,7 @@ def read_archive(path: str | os.PathLike, spec: ArchiveSpec, error: type[Excepti
             fail(f"{unreadable} (member {k!r} is not a .npy array)")
         if v.dtype.kind == "U" and not _valid_code_points(v):
             fail(f"{unreadable} (member {k!r} holds characters beyond U+10FFFF)")
-    header = _read_header(arrays, spec, fail)
+    header = _read_header(arrays, spec, fail, where, error)
     known = set(spec.header_members) | set(spec.required) | set(spec.optional)
     missing = [k for k in spec.required if k not in arrays]
     if missing:
@@ -197,6 +204,28 @@ def read_archive(path: str | os.PathLike, spec: ArchiveSpec, error: type[Excepti
     return Archive(where, header, arrays, spec, error)
 
 
+# More members than any format has is a damaged (or hostile) archive.
+_MAX_MEMBERS = 256
+
+
+def _check_sizes(path: Path, spec: ArchiveSpec, unreadable: str, fail: Callable[[str], NoReturn]):
+    """Refuse an archive whose members declare more than ``spec.max_bytes`` uncompressed, before
+    decompressing any (zipfile never inflates a member past its declared size)."""
+    try:
+        with zipfile.ZipFile(path) as z:
+            infos = z.infolist()
+    except _READ_ERRORS as exc:
+        fail(f"{unreadable} ({_short(exc)})")
+    if len(infos) > _MAX_MEMBERS:
+        fail(f"{unreadable} ({len(infos)} members, expected at most {_MAX_MEMBERS})")
+    total = sum(i.file_size for i in infos)
+    if total > spec.max_bytes:
+        fail(
+            f"members would decompress to {total} bytes, expected at most {spec.max_bytes} "
+            f"(a {spec.noun} file is never that large; refused before decompressing)"
+        )
+
+
 def _valid_code_points(a: np.ndarray) -> bool:
     """Whether a str array's UCS-4 code units are all Unicode (NumPy would fail on reading one)."""
     units = np.dtype(np.uint32).newbyteorder(a.dtype.byteorder)
@@ -209,7 +238,11 @@ def _short(exc: BaseException) -> str:
 
 
 def _read_header(
-    arrays: dict[str, np.ndarray], spec: ArchiveSpec, fail: Callable[[str], NoReturn]
+    arrays: dict[str, np.ndarray],
+    spec: ArchiveSpec,
+    fail: Callable[[str], NoReturn],
+    where: str,
+    error: type[Exception],
 ) -> dict[str, Any]:
     if spec.header is HeaderStyle.JSON:
         if HEADER_MEMBER not in arrays:
@@ -217,10 +250,7 @@ def _read_header(
         raw = arrays[HEADER_MEMBER]
         if raw.dtype != np.uint8 or raw.ndim != 1:
             fail(f"header must be UTF-8 JSON bytes (1-D uint8), got {raw.dtype} {raw.shape}")
-        try:
-            header = json.loads(raw.tobytes().decode("utf-8"))
-        except (UnicodeDecodeError, json.JSONDecodeError, RecursionError) as exc:
-            fail(f"header is not UTF-8 JSON ({_short(exc)})")
+        header = loads_json(raw.tobytes(), where, error, refusal="header is not UTF-8 JSON")
         if not isinstance(header, dict):
             fail(
                 f"header is a JSON {type(header).__name__}, expected an object naming {spec.name!r}"
@@ -280,7 +310,7 @@ def write_archive(
                 raise ValueError(f"{spec.name}: header {k} {v!r} contradicts the spec")
             fields[k] = v
         try:
-            text = json.dumps(fields)
+            text = json.dumps(fields, allow_nan=False)
         except (TypeError, ValueError) as exc:
             raise error(f"{path}: {spec.noun} header is not JSON-serialisable ({exc})") from None
         members[HEADER_MEMBER] = np.frombuffer(text.encode("utf-8"), dtype=np.uint8)

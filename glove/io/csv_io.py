@@ -38,9 +38,14 @@ from glove.io.recording import (
     NO_LABEL,
     Phase,
     Recording,
+    check_header_fields,
     header_gaps,
 )
 from glove.layout import CHANNEL_NAMES, N_SENSORS, SAMPLE_PERIOD_S
+from glove.validation import loads_json, read_regular_file
+
+MAX_CSV_BYTES = 2**30
+"""The largest CSV recording read (1 GiB, some 15 hours at 66.7 Hz with raw counts)."""
 
 ANGLE_COLUMNS = tuple(f"{n}_deg" for n in CHANNEL_NAMES)
 RAW_COLUMNS = tuple(f"raw_{n}" for n in CHANNEL_NAMES)
@@ -88,11 +93,12 @@ def save_csv(recording: Recording, path: str | os.PathLike) -> Path:
 
 
 def _header(where: str, line: str) -> dict:
-    try:
-        header = json.loads(line[1:].strip())
-    except (json.JSONDecodeError, RecursionError) as exc:
-        why = "nested too deeply" if isinstance(exc, RecursionError) else exc
-        raise RecordingError(f"{where}, line 1: the '#' header line is not JSON ({why})") from None
+    header = loads_json(
+        line[1:].strip(),
+        f"{where}, line 1",
+        RecordingError,
+        refusal="the '#' header line is not JSON",
+    )
     if not isinstance(header, dict) or header.get("format") != FORMAT_NAME:
         raise RecordingError(f"{where}, line 1: header format is not {FORMAT_NAME!r}")
     version = header.get("version")
@@ -101,6 +107,7 @@ def _header(where: str, line: str) -> dict:
             f"{where}, line 1: unknown recording version {version!r:.40}; "
             f"this build reads version {FORMAT_VERSION}"
         )
+    check_header_fields(f"{where}, line 1", header)
     return header
 
 
@@ -138,14 +145,14 @@ def load_csv(path: str | os.PathLike) -> Recording:
 
 
 def _read_text(path: Path, where: str) -> str:
+    if not path.exists():
+        raise RecordingError(f"{where}: no such recording file")
+    if path.is_dir():
+        raise RecordingError(f"{where}: is a folder, expected a CSV recording")
+    data = read_regular_file(path, where, RecordingError, max_bytes=MAX_CSV_BYTES)
     try:
-        with open(path, encoding="utf-8", newline="") as f:
-            return f.read()
-    except FileNotFoundError:
-        raise RecordingError(f"{where}: no such recording file") from None
-    except IsADirectoryError:
-        raise RecordingError(f"{where}: is a folder, expected a CSV recording") from None
-    except (OSError, UnicodeDecodeError) as exc:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
         raise RecordingError(f"{where}: not a readable UTF-8 CSV ({exc})") from None
 
 
@@ -249,7 +256,7 @@ def _cells(
             v = v.strip()
             if v in _PHASE_NAMES:
                 phase[k] = _PHASE_NAMES[v]
-            elif v.isdigit() and int(v) in _PHASE_NAMES.values():
+            elif v.isascii() and v.isdigit() and int(v) in _PHASE_NAMES.values():
                 phase[k] = int(v)
             elif v:
                 raise RecordingError(

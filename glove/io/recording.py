@@ -40,6 +40,14 @@ from glove.gaps import StreamGaps
 from glove.io.archive import ArchiveSpec, read_archive, write_archive
 from glove.layout import N_SENSORS, SAMPLE_PERIOD_S
 from glove.sample import GloveSample
+from glove.validation import (
+    MAX_JSON_INT,
+    check_text,
+    loads_json,
+    require_dict,
+    require_int,
+    require_str,
+)
 
 FORMAT_NAME = "glove-teleop-recording"
 FORMAT_VERSION = 1
@@ -153,9 +161,19 @@ class Recording:
         object.__setattr__(self, "dropped_bytes", int(self.dropped_bytes))
         object.__setattr__(self, "dropped_records", int(self.dropped_records))
         try:
-            json.dumps(self.meta)
+            text = json.dumps(self.meta, allow_nan=False)  # NaN and Infinity are not JSON
         except (TypeError, ValueError) as exc:
             raise RecordingError(f"{where}: meta must be JSON-serialisable ({exc})") from None
+        # what load_recording would refuse is refused here, so a saved file always loads back
+        loads_json(text, where, RecordingError, refusal="meta would not load back")
+        for i, c in enumerate(self.class_names):
+            check_text(c, f"class_names[{i}]", where, RecordingError, control_ok=True)
+        check_text(str(self.source), "source", where, RecordingError, control_ok=True)
+        for k in ("dropped_bytes", "dropped_records"):
+            if not 0 <= getattr(self, k) <= MAX_JSON_INT:
+                raise RecordingError(
+                    f"{where}: {k} is {getattr(self, k)}, expected 0 to {MAX_JSON_INT}"
+                )
         if self.gaps is not None and not isinstance(self.gaps, StreamGaps):
             raise RecordingError(
                 f"{where}: gaps must be a StreamGaps or None, got {type(self.gaps).__name__}"
@@ -389,32 +407,25 @@ def _check(where, t, angles, button, label, phase, class_names, period_s) -> Non
         raise RecordingError(f"{where}: phase[{i}]={phase[i]} is not one of {sorted(valid)}")
 
 
-def _check_header_fields(where: str, header: dict) -> None:
-    """Types of the optional header fields (a wrong type would otherwise be silently coerced)."""
+def check_header_fields(where: str, header: dict) -> None:
+    """Types and bounds of the optional header fields (a wrong type would otherwise be silently
+    coerced, or raise from deep inside the constructor)."""
     names = header.get("class_names", [])
     if not isinstance(names, list) or not all(isinstance(c, str) for c in names):
         raise RecordingError(
             f"{where}: header class_names must be a list of strings, got {names!r:.80}"
         )
-    if not isinstance(header.get("source", ""), str):
-        raise RecordingError(
-            f"{where}: header source must be a string, got {header.get('source')!r:.80}"
-        )
+    where = f"{where}: header"
+    for i, c in enumerate(names):  # CR and LF are legal in a class name (the CSV quotes them)
+        check_text(c, f"class_names[{i}]", where, RecordingError, control_ok=True)
+    require_str(header, "source", where, RecordingError, default="", control_ok=True)
+    # the range (0, 1] s is the constructor's to check; the JSON parser already bounds the number
     period = header.get("period_s", SAMPLE_PERIOD_S)
     if isinstance(period, bool) or not isinstance(period, (int, float)):
-        raise RecordingError(
-            f"{where}: header period_s must be a number of seconds, got {period!r:.80}"
-        )
+        raise RecordingError(f"{where} period_s must be a number of seconds, got {period!r:.80}")
     for k in ("dropped_bytes", "dropped_records"):
-        v = header.get(k, 0)
-        if isinstance(v, bool) or not isinstance(v, int) or v < 0:
-            raise RecordingError(
-                f"{where}: header {k} must be a non-negative integer, got {v!r:.80}"
-            )
-    if not isinstance(header.get("meta", {}), dict):
-        raise RecordingError(
-            f"{where}: header meta must be a JSON object, got {header.get('meta')!r:.80}"
-        )
+        require_int(header, k, where, RecordingError, lo=0, hi=MAX_JSON_INT, default=0)
+    require_dict(header, "meta", where, RecordingError, default={})
 
 
 def header_gaps(where: str, header: dict) -> StreamGaps | None:
@@ -464,7 +475,7 @@ def load_recording(path: str | os.PathLike) -> Recording:
             raise RecordingError(
                 f"{where}: array {k!r} must have shape ({n},), got {arrays[k].shape}"
             )
-    _check_header_fields(where, header)
+    check_header_fields(where, header)
     gaps = header_gaps(where, header)
     try:
         calibration = Calibration.from_dict(

@@ -34,10 +34,12 @@ from glove.io.recording import (
     NO_LABEL,
     Phase,
     Recording,
+    check_header_fields,
     header_gaps,
 )
 from glove.layout import N_SENSORS, SAMPLE_PERIOD_S
 from glove.sample import GloveSample
+from glove.validation import loads_json, read_regular_file
 
 logger = logging.getLogger(__name__)
 
@@ -368,13 +370,14 @@ def recover_recording(
     where = str(folder)
     if not folder.is_dir():
         raise RecordingError(f"{where}: no such partial-recording folder")
-    try:
-        header = json.loads((folder / HEADER_FILE).read_text())
-    except FileNotFoundError:
-        raise RecordingError(f"{where}: no {HEADER_FILE}; not a partial recording folder") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as exc:
-        why = "nested too deeply" if isinstance(exc, RecursionError) else exc
-        raise RecordingError(f"{where}/{HEADER_FILE}: not readable JSON ({why})") from None
+    if not (folder / HEADER_FILE).exists():
+        raise RecordingError(f"{where}: no {HEADER_FILE}; not a partial recording folder")
+    raw_header = read_regular_file(
+        folder / HEADER_FILE, f"{where}/{HEADER_FILE}", RecordingError, max_bytes=2**24
+    )
+    header = loads_json(
+        raw_header, f"{where}/{HEADER_FILE}", RecordingError, refusal="not readable JSON"
+    )
     if (
         not isinstance(header, dict)
         or header.get("format") != FORMAT_NAME
@@ -384,6 +387,7 @@ def recover_recording(
         raise RecordingError(
             f"{where}/{HEADER_FILE}: not a {FORMAT_NAME} version {FORMAT_VERSION} header"
         )
+    check_header_fields(f"{where}/{HEADER_FILE}", header)
     parts: dict[str, list[np.ndarray]] = {
         k: [] for k in ("t", "angles", "button", "label", "phase", "user", "raw")
     }

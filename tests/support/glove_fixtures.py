@@ -68,7 +68,11 @@ def recordings(draw, max_n: int = 25, with_raw: bool | None = None) -> Recording
         dropped_bytes=draw(st.integers(0, 10**9)),
         dropped_records=draw(st.integers(0, 10**6)),
         meta=draw(
-            st.dictionaries(st.text(max_size=5), st.integers() | st.text(max_size=5), max_size=3)
+            st.dictionaries(
+                st.text(max_size=5),
+                st.integers(-(2**63) + 1, 2**63 - 1) | st.text(max_size=5),
+                max_size=3,
+            )
         ),
         gaps=draw(st.none() | stream_gaps),
     )

@@ -1,0 +1,327 @@
+"""The one validation layer of every file header: safe JSON, typed field readers, safe opening.
+
+Every reader takes ``where`` (the file, as messages name it) and ``error`` (the exception class of
+the caller's format) and raises ``error("<where>: <field> ... expected ...")``, one line, never
+another exception. What it guards against (issue 18, a hostile fault campaign):
+
+- :func:`loads_json`: integers of thousands of digits (Python refuses to convert past 4300 digits;
+  past 2**63 nothing in a header is meaningful), numbers that overflow to infinity, ``NaN`` and
+  ``Infinity`` (not JSON), nesting past the parser's recursion limit, text that is not UTF-8, and
+  strings holding a lone surrogate (``"\\ud800"``: legal JSON, but it cannot be printed or encoded).
+- :func:`require_int`, :func:`require_float`, :func:`require_str`, :func:`require_list`,
+  :func:`require_dict`: a field of the right type, in its bounds, present when required.
+- :func:`read_regular_file`: a FIFO, a device or a folder given as a file is refused without
+  blocking; a file larger than the format can be is refused before it is read.
+- :func:`printable`: a file's string made safe for a terminal (control characters, escapes and
+  surrogates shown as ``\\x1b``-style escapes), for everything ``info`` and ``evaluate`` print.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import stat
+from collections.abc import Callable
+from typing import Any, NoReturn
+
+MAX_JSON_INT = 2**63 - 1
+"""The largest magnitude of a JSON integer in any header (an int64); more is a damaged file."""
+
+MAX_STR_LEN = 4096
+"""The default longest header string (a class name, a source, a user id)."""
+
+_MAX_INT_DIGITS = len(str(MAX_JSON_INT))
+
+
+class _JSONValueError(ValueError):
+    """A JSON value this layer refuses (raised inside the parser's hooks)."""
+
+
+def _parse_int(s: str) -> int:
+    digits = s.lstrip("-")
+    if len(digits) > _MAX_INT_DIGITS or abs(int(s)) > MAX_JSON_INT:
+        raise _JSONValueError(f"integer {s[:20]}... beyond ±2**63" if len(s) > 20 else s)
+    return int(s)
+
+
+def _parse_float(s: str) -> float:
+    x = float(s)
+    if not math.isfinite(x):
+        raise _JSONValueError(f"number {s[:20]}{'...' if len(s) > 20 else ''} overflows a float")
+    return x
+
+
+def _parse_constant(s: str) -> NoReturn:
+    raise _JSONValueError(f"{s} is not a JSON number")
+
+
+def _is_surrogate_free(s: str) -> bool:
+    try:
+        s.encode("utf-8")
+    except UnicodeEncodeError:
+        return False
+    return True
+
+
+def _check_strings(doc: Any) -> str | None:
+    """The first string (key or value) of ``doc`` holding a lone surrogate, else ``None``."""
+    stack = [doc]
+    while stack:
+        v = stack.pop()
+        if isinstance(v, str):
+            if not _is_surrogate_free(v):
+                return v
+        elif isinstance(v, dict):
+            stack.extend(v.keys())
+            stack.extend(v.values())
+        elif isinstance(v, list):
+            stack.extend(v)
+    return None
+
+
+def loads_json(
+    text: str | bytes,
+    where: str,
+    error: type[Exception],
+    *,
+    refusal: str = "not valid JSON",
+    object_pairs_hook: Callable[[list[tuple[str, Any]]], Any] | None = None,
+) -> Any:
+    """Parse ``text`` (UTF-8 bytes or str) as strict JSON; every problem is ``error``.
+
+    ``refusal`` is the message's phrase: ``"<where>: <refusal> (<why>)"``.
+    """
+
+    def fail(why: str) -> NoReturn:
+        raise error(f"{where}: {refusal} ({why})")
+
+    if isinstance(text, bytes):
+        try:
+            text = text.decode("utf-8")
+        except UnicodeDecodeError as exc:
+            fail(f"not UTF-8 text: byte {exc.start}: {exc.reason}")
+    try:
+        doc = json.loads(
+            text,
+            parse_int=_parse_int,
+            parse_float=_parse_float,
+            parse_constant=_parse_constant,
+            object_pairs_hook=object_pairs_hook,
+        )
+    except RecursionError:
+        fail("nested too deeply")
+    except _JSONValueError as exc:
+        fail(str(exc))
+    except json.JSONDecodeError as exc:
+        fail(str(exc)[:200])
+    except ValueError as exc:  # a hook of the caller's (duplicate keys, ...)
+        fail(str(exc)[:200])
+    bad = _check_strings(doc)
+    if bad is not None:
+        fail(f"string {printable(bad, 40)} holds a lone surrogate, expected Unicode text")
+    return doc
+
+
+def printable(s: object, limit: int = 200) -> str:
+    """``s`` as a terminal-safe string: control characters and surrogates as escapes, cut at
+    ``limit`` characters (``...`` appended)."""
+    text = str(s)
+    out: list[str] = []
+    for ch in text[:limit]:
+        o = ord(ch)
+        if o < 0x20 or 0x7F <= o < 0xA0 or 0xD800 <= o < 0xE000 or o in (0x2028, 0x2029):
+            out.append(f"\\x{o:02x}" if o < 0x100 else f"\\u{o:04x}")
+        else:
+            out.append(ch)
+    return "".join(out) + ("..." if len(text) > limit else "")
+
+
+def _kind(v: object) -> str:
+    if v is None:
+        return "null"
+    if isinstance(v, bool):
+        return "a boolean"
+    if isinstance(v, str):
+        return f"the string {printable(v, 40)!r}"
+    if isinstance(v, (int, float)):
+        return repr(v)[:40]
+    return f"a JSON {type(v).__name__}"
+
+
+_MISSING = object()
+
+
+def _get(doc: dict, field: str, where: str, error: type[Exception], required: bool, default: Any):
+    if field in doc:
+        return doc[field]
+    if required:
+        raise error(f"{where}: missing field {field!r}")
+    return default if default is not None else _MISSING
+
+
+def require_int(
+    doc: dict,
+    field: str,
+    where: str,
+    error: type[Exception],
+    *,
+    lo: int,
+    hi: int,
+    default: int | None = None,
+) -> int:
+    """``doc[field]`` as an integer in ``[lo, hi]`` (``true`` and ``1.0`` are not integers);
+    absent: ``default``, or an error when ``default`` is ``None``."""
+    v = _get(doc, field, where, error, default is None, default)
+    if type(v) is not int or not lo <= v <= hi:
+        raise error(f"{where}: {field} is {_kind(v)}, expected an integer {lo} to {hi}")
+    return v
+
+
+def require_float(
+    doc: dict,
+    field: str,
+    where: str,
+    error: type[Exception],
+    *,
+    lo: float,
+    hi: float,
+    lo_open: bool = False,
+    default: float | None = None,
+    unit: str = "",
+) -> float:
+    """``doc[field]`` as a finite number in ``[lo, hi]`` (``(lo, hi]`` with ``lo_open``)."""
+    v = _get(doc, field, where, error, default is None, default)
+    ok = isinstance(v, (int, float)) and not isinstance(v, bool)
+    x = float(v) if ok and abs(v) <= 1e308 else math.nan
+    if not (math.isfinite(x) and (lo < x if lo_open else lo <= x) and x <= hi):
+        span = f"{'(' if lo_open else '['}{lo:g}, {hi:g}]{unit}"
+        raise error(f"{where}: {field} is {_kind(v)}, expected a finite number in {span}")
+    return x
+
+
+def require_str(
+    doc: dict,
+    field: str,
+    where: str,
+    error: type[Exception],
+    *,
+    default: str | None = None,
+    max_len: int = MAX_STR_LEN,
+    control_ok: bool = False,
+) -> str:
+    """``doc[field]`` as a string of at most ``max_len`` characters, with no lone surrogate and
+    (unless ``control_ok``) no control character."""
+    v = _get(doc, field, where, error, default is None, default)
+    if not isinstance(v, str):
+        raise error(f"{where}: {field} is {_kind(v)}, expected a string")
+    check_text(v, field, where, error, max_len=max_len, control_ok=control_ok)
+    return v
+
+
+def check_text(
+    v: str,
+    field: str,
+    where: str,
+    error: type[Exception],
+    *,
+    max_len: int = MAX_STR_LEN,
+    control_ok: bool = False,
+) -> None:
+    """Refuse a string that is too long, holds a lone surrogate or (unless ``control_ok``) a
+    control character."""
+    if len(v) > max_len:
+        raise error(f"{where}: {field} is {len(v)} characters long, expected at most {max_len}")
+    if not _is_surrogate_free(v):
+        raise error(f"{where}: {field} {printable(v, 40)!r} holds a lone surrogate")
+    if not control_ok and printable(v, len(v)) != v:
+        raise error(
+            f"{where}: {field} {printable(v, 40)!r} holds a control character, "
+            f"expected printable text"
+        )
+
+
+def require_list(
+    doc: dict,
+    field: str,
+    where: str,
+    error: type[Exception],
+    *,
+    non_empty: bool = False,
+    default: list | None = None,
+    item: Callable[[Any], bool] | None = None,
+    item_kind: str = "",
+) -> list:
+    """``doc[field]`` as a JSON list (non-empty when ``non_empty``), each element passing
+    ``item`` (described as ``item_kind`` in the message)."""
+    v = _get(doc, field, where, error, default is None, default)
+    if not isinstance(v, list):
+        raise error(
+            f"{where}: {field} is {_kind(v)}, expected a list{item_kind and ' of ' + item_kind}"
+        )
+    if non_empty and not v:
+        raise error(f"{where}: {field} is empty, expected at least one {item_kind or 'element'}")
+    if item is not None:
+        for i, x in enumerate(v):
+            if not item(x):
+                raise error(f"{where}: {field}[{i}] is {_kind(x)}, expected {item_kind}")
+    return v
+
+
+def require_dict(
+    doc: dict, field: str, where: str, error: type[Exception], *, default: dict | None = None
+) -> dict:
+    """``doc[field]`` as a JSON object."""
+    v = _get(doc, field, where, error, default is None, default)
+    if not isinstance(v, dict):
+        raise error(f"{where}: {field} is {_kind(v)}, expected a JSON object")
+    return v
+
+
+def check_regular_file(path: str | os.PathLike, where: str, error: type[Exception]) -> None:
+    """Refuse anything but a regular file (a FIFO would block the reader forever)."""
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        raise error(f"{where}: no such file") from None
+    except OSError as exc:
+        raise error(f"{where}: cannot be read ({exc.strerror})") from None
+    if stat.S_ISDIR(st.st_mode):
+        raise error(f"{where}: is a folder, expected a file")
+    if not stat.S_ISREG(st.st_mode):
+        raise error(f"{where}: is not a regular file (a FIFO, socket or device), expected a file")
+
+
+def read_regular_file(
+    path: str | os.PathLike, where: str, error: type[Exception], *, max_bytes: int
+) -> bytes:
+    """The bytes of ``path``, a regular file of at most ``max_bytes``; anything else is ``error``.
+
+    The file is opened non-blocking and checked on the open descriptor, so a FIFO swapped in after
+    a check never blocks the reader.
+    """
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    except FileNotFoundError:
+        raise error(f"{where}: no such file") from None
+    except IsADirectoryError:
+        raise error(f"{where}: is a folder, expected a file") from None
+    except OSError as exc:
+        raise error(f"{where}: cannot be read ({exc.strerror})") from None
+    with os.fdopen(fd, "rb") as f:
+        st = os.fstat(fd)
+        if stat.S_ISDIR(st.st_mode):
+            raise error(f"{where}: is a folder, expected a file")
+        if not stat.S_ISREG(st.st_mode):
+            raise error(
+                f"{where}: is not a regular file (a FIFO, socket or device), expected a file"
+            )
+        if st.st_size > max_bytes:
+            raise error(f"{where}: is {st.st_size} bytes, expected at most {max_bytes}")
+        try:
+            data = f.read(max_bytes + 1)
+        except OSError as exc:
+            raise error(f"{where}: cannot be read ({exc.strerror})") from None
+    if len(data) > max_bytes:
+        raise error(f"{where}: is over {max_bytes} bytes, expected at most {max_bytes}")
+    return data
