@@ -283,11 +283,19 @@ class SpotterConfig:
         return d
 
     @classmethod
-    def from_dict(cls, d: object, *, where: str = "config") -> SpotterConfig:
+    def from_dict(
+        cls, d: object, *, where: str = "config", complete: bool = False
+    ) -> SpotterConfig:
         """The config of a :meth:`to_dict` object (e.g. a model file header).
 
+        Args:
+            complete: require every field but those of :data:`ADDED_FIELDS` (a model file's
+                header: a field lost to damage must not fall back to its default, ``min_active_k``
+                8 silently becoming 1).
+
         Raises:
-            SpottingError: not an object, an unknown field or an invalid value.
+            SpottingError: not an object, an unknown or (``complete``) missing field, or an
+                invalid value.
         """
         if not isinstance(d, dict):
             raise SpottingError(f"{where}: expected a JSON object, got {type(d).__name__}")
@@ -295,4 +303,11 @@ class SpotterConfig:
         unknown = sorted(set(d) - known)
         if unknown:
             raise SpottingError(f"{where}: unknown SpotterConfig field(s) {', '.join(unknown)}")
+        if complete:
+            missing = [k for k in sorted(known - set(d)) if k not in ADDED_FIELDS]
+            if missing:
+                raise SpottingError(
+                    f"{where}: missing SpotterConfig field(s) {', '.join(missing)}; a model file "
+                    f"names every field (a damaged header?)"
+                )
         return cls(**d)

@@ -17,6 +17,7 @@ import numpy as np
 
 from glove.io.archive import ArchiveSpec, read_archive, write_archive
 from glove.layout import N_SENSORS
+from glove.validation import check_text, require_dict, require_list
 from spotting.config import SpotterConfig
 from spotting.errors import ModelFileError, SpottingError
 from spotting.features import Scaler
@@ -34,6 +35,15 @@ _WEIGHTS = ("W1", "b1", "W2", "b2")
 # uses 1 and 3); a larger value is a damaged file, and 1e9 would allocate a 1e9-row ring buffer.
 MAX_N_LAG = 1000
 
+# Bounds of what training can produce. ``Scaler.fit`` floors the standard deviation at 1e-6, so a
+# gain is at most 1e6; an offset is a mean of angles [deg]. Weights and biases: the largest of 445
+# trained models (paper backprop, iRprop+, enrollment; December 2026) was 19.6; 1e4 is 500 times
+# that and still far from overflow (a finite 1e308 weight passes ``isfinite`` but overflows the
+# first matrix product to inf and NaN).
+MAX_SCALER_GAIN = 1e6
+MAX_SCALER_OFFSET = 1e6
+MAX_WEIGHT = 1e4
+
 MODEL_SPEC = ArchiveSpec(
     name=MODEL_FORMAT,
     version=MODEL_VERSION,
@@ -41,6 +51,7 @@ MODEL_SPEC = ArchiveSpec(
     required=("scaler_offset", "scaler_gain", *(f"net1_{w}" for w in _WEIGHTS)),
     optional=tuple(f"net2_{w}" for w in _WEIGHTS),
     compressed=False,
+    max_bytes=2**26,  # 64 MiB: a 44-1000-1000 net is 0.4 MB
 )
 
 
@@ -68,6 +79,7 @@ def save_spotter(spotter: Spotter, path: str | os.PathLike) -> Path:
     }
     if spotter.net2 is not None:
         arrays.update(spotter.net2.to_arrays("net2"))
+    _check_arrays(str(path), arrays)  # what load_spotter would refuse is never written
     return write_archive(path, MODEL_SPEC, arrays, ModelFileError, header=model_header(spotter))
 
 
@@ -75,13 +87,32 @@ def load_spotter(path: str | os.PathLike, cls: type[Spotter]) -> Spotter:
     """Read a model file into a ``cls``; problems raise :class:`ModelFileError` naming the file."""
     archive = read_archive(path, MODEL_SPEC, ModelFileError)
     where, header, arrays = archive.where, archive.header, archive.arrays
-    ng = header.get("nongesture_classes", [])
+    names = {}
+    for field in ("gesture_classes", "nongesture_classes"):
+        names[field] = require_list(
+            header,
+            field,
+            f"{where}: header",
+            ModelFileError,
+            non_empty=field == "gesture_classes",
+            item=lambda c: isinstance(c, str) and c != "",
+            item_kind="class names (non-empty strings)",
+        )
+        for i, c in enumerate(names[field]):
+            check_text(c, f"{field}[{i}]", f"{where}: header", ModelFileError, control_ok=True)
+    ng = names["nongesture_classes"]
     if ng:
         archive.require(*(f"net2_{w}" for w in _WEIGHTS))
+    elif any(k.startswith("net2_") for k in arrays):
+        archive.fail(
+            "holds net 2 but header nongesture_classes is empty, expected the non-gesture "
+            "classes net 2 recognises (a damaged header would silently drop net 2)"
+        )
+    meta = require_dict(header, "meta", f"{where}: header", ModelFileError, default={})
     _check_arrays(where, arrays)
     try:
         config_d: Any = header.get("config")  # from_dict refuses anything but an object
-        config = SpotterConfig.from_dict(config_d, where=f"{where}: header config")
+        config = SpotterConfig.from_dict(config_d, where=f"{where}: header config", complete=True)
         scaler = Scaler(offset=arrays["scaler_offset"], gain=arrays["scaler_gain"])
         net1 = MLP.from_arrays(arrays, "net1", where=where)
         net2 = MLP.from_arrays(arrays, "net2", where=where) if ng else None
@@ -95,12 +126,12 @@ def load_spotter(path: str | os.PathLike, cls: type[Spotter]) -> Spotter:
             )
         return cls(
             net1,
-            header.get("gesture_classes", []),
+            names["gesture_classes"],
             scaler,
             config,
             net2,
             ng,
-            meta=header.get("meta") or {},
+            meta=meta,
         )
     except (SpottingError, TypeError, ValueError) as exc:
         msg = str(exc)
@@ -121,6 +152,21 @@ def _check_arrays(where: str, arrays: dict[str, np.ndarray]) -> None:
             i = tuple(int(v) for v in np.argwhere(bad)[0])
             raise ModelFileError(
                 f"{where}: {name}{list(i)} is {float(a[i])!r}, expected a finite number"
+            )
+    for name, a in arrays.items():
+        bound = (
+            MAX_SCALER_GAIN
+            if name == "scaler_gain"
+            else MAX_SCALER_OFFSET
+            if name == "scaler_offset"
+            else MAX_WEIGHT
+        )
+        big = np.abs(a) > bound
+        if np.any(big):
+            i = tuple(int(v) for v in np.argwhere(big)[0])
+            raise ModelFileError(
+                f"{where}: {name}{list(i)} is {float(a[i])!r}, expected at most {bound:g} in "
+                f"magnitude (more than training can produce)"
             )
     gain = arrays["scaler_gain"]
     if np.any(gain == 0):

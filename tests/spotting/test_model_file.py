@@ -153,3 +153,76 @@ def test_the_constructor_refuses_non_finite_weights_zero_gains_and_absurd_lags()
         Spotter(good, ["A", "B"], zero, SpotterConfig())
     with pytest.raises(SpottingError, match="n_lag is 5000, expected 0 to 1000"):
         Spotter(good, ["A", "B"], Scaler.identity(), SpotterConfig(n_lag=5000))
+
+
+def _rewrite_header(tmp_path, edit) -> Path:
+    """tests/spotting/data/model_v1.npz with its JSON header edited by ``edit(header)``."""
+    with np.load(OLD_MODEL) as z:
+        arrays = dict(z)
+    h = json.loads(arrays["header"].tobytes())
+    edit(h)
+    # "BIG" stands for a number json.dumps cannot write (4 400 digits)
+    text = json.dumps(h).replace('"BIG"', "9" * 4400).replace('"HUGE"', "1" + "0" * 400)
+    arrays["header"] = np.frombuffer(text.encode(), np.uint8)
+    np.savez(tmp_path / "m.npz", **arrays)
+    return tmp_path / "m.npz"
+
+
+def test_a_config_that_lost_a_field_is_refused_not_defaulted(tmp_path):
+    # min_active_k 8 silently became 1 when the field was lost
+    path = _rewrite_header(tmp_path, lambda h: h["config"].pop("min_active_k"))
+    with pytest.raises(ModelFileError) as info:
+        Spotter.load(path)
+    assert str(info.value) == (
+        f"{path}: header config: missing SpotterConfig field(s) min_active_k; a model file "
+        f"names every field (a damaged header?)"
+    )
+
+
+def test_empty_nongesture_classes_beside_net_2_is_refused(tmp_path):
+    path = _rewrite_header(tmp_path, lambda h: h.update(nongesture_classes=[]))
+    with pytest.raises(ModelFileError, match=r"m\.npz: holds net 2 but header nongesture_classes"):
+        Spotter.load(path)
+
+
+@pytest.mark.parametrize(
+    ("edit", "msg"),
+    [
+        (lambda h: h.update(gesture_classes=[]), "gesture_classes is empty"),
+        (lambda h: h.update(gesture_classes=5), "gesture_classes is 5, expected a list"),
+        (lambda h: h.pop("nongesture_classes"), "missing field 'nongesture_classes'"),
+        (lambda h: h.update(gesture_classes=["G1", "\ud800", "G3"]), "lone surrogate"),
+        (lambda h: h.update(meta=[1]), "meta is a JSON list, expected a JSON object"),
+        (lambda h: h["config"].update(n_lag="BIG"), "header is not UTF-8 JSON"),
+        (lambda h: h["config"].update(alpha="HUGE"), "header is not UTF-8 JSON"),
+    ],
+)
+def test_a_damaged_header_field_is_one_error_naming_the_file(tmp_path, edit, msg):
+    path = _rewrite_header(tmp_path, edit)
+    with pytest.raises(ModelFileError, match=str(path).replace(".", r"\.") + ": .*" + msg):
+        Spotter.load(path)
+
+
+@pytest.mark.parametrize(
+    ("member", "value", "bound"),
+    [("net1_W1", 1e308, "10000"), ("net2_b1", -2e4, "10000"), ("scaler_gain", 1e7, "1e+06")],
+)
+def test_a_finite_weight_beyond_what_training_produces_is_refused(tmp_path, member, value, bound):
+    a = _member(member)
+    a.reshape(-1)[0] = value
+    path = _rewrite(tmp_path, **{member: a})
+    with pytest.raises(ModelFileError) as info:
+        Spotter.load(path)
+    at = ", ".join("0" * a.ndim)
+    assert str(info.value) == (
+        f"{path}: {member}[{at}] is {value!r}, expected at most {bound} in magnitude "
+        f"(more than training can produce)"
+    )
+
+
+def test_a_spotter_with_an_unloadable_weight_is_never_written(tmp_path):
+    s = _spotter()
+    s.net1.W1[0, 0] = 1e5
+    with pytest.raises(ModelFileError, match="net1_W1"):
+        s.save(tmp_path / "big.npz")
+    assert not (tmp_path / "big.npz").exists()
