@@ -256,7 +256,7 @@ def _cells(
             v = v.strip()
             if v in _PHASE_NAMES:
                 phase[k] = _PHASE_NAMES[v]
-            elif v.isascii() and v.isdigit() and int(v) in _PHASE_NAMES.values():
+            elif v.isascii() and v.isdigit() and len(v) <= 3 and int(v) in _PHASE_NAMES.values():
                 phase[k] = int(v)
             elif v:
                 raise RecordingError(
