@@ -21,6 +21,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import stat
 from collections.abc import Callable
 from typing import Any, NoReturn
@@ -34,26 +35,26 @@ MAX_STR_LEN = 4096
 _MAX_INT_DIGITS = len(str(MAX_JSON_INT))
 
 
-class _JSONValueError(ValueError):
+class JSONValueError(ValueError):
     """A JSON value this layer refuses (raised inside the parser's hooks)."""
 
 
 def _parse_int(s: str) -> int:
     digits = s.lstrip("-")
     if len(digits) > _MAX_INT_DIGITS or abs(int(s)) > MAX_JSON_INT:
-        raise _JSONValueError(f"integer {s[:20]}... beyond ±2**63" if len(s) > 20 else s)
+        raise JSONValueError(f"integer {s[:20]}... beyond ±2**63" if len(s) > 20 else s)
     return int(s)
 
 
 def _parse_float(s: str) -> float:
     x = float(s)
     if not math.isfinite(x):
-        raise _JSONValueError(f"number {s[:20]}{'...' if len(s) > 20 else ''} overflows a float")
+        raise JSONValueError(f"number {s[:20]}{'...' if len(s) > 20 else ''} overflows a float")
     return x
 
 
 def _parse_constant(s: str) -> NoReturn:
-    raise _JSONValueError(f"{s} is not a JSON number")
+    raise JSONValueError(f"{s} is not a JSON number")
 
 
 def _is_surrogate_free(s: str) -> bool:
@@ -62,6 +63,16 @@ def _is_surrogate_free(s: str) -> bool:
     except UnicodeEncodeError:
         return False
     return True
+
+
+JSON_HOOKS: dict[str, Callable[[str], Any]] = {}
+"""The ``json.loads`` hooks of :func:`loads_json` (they raise :class:`JSONValueError`), for a
+loader that parses with hooks of its own and words its own messages."""
+
+
+def lone_surrogate(doc: Any) -> str | None:
+    """The first string (key or value) of a parsed document holding a lone surrogate."""
+    return _check_strings(doc)
 
 
 def _check_strings(doc: Any) -> str | None:
@@ -78,6 +89,9 @@ def _check_strings(doc: Any) -> str | None:
         elif isinstance(v, list):
             stack.extend(v)
     return None
+
+
+JSON_HOOKS.update(parse_int=_parse_int, parse_float=_parse_float, parse_constant=_parse_constant)
 
 
 def loads_json(
@@ -111,7 +125,7 @@ def loads_json(
         )
     except RecursionError:
         fail("nested too deeply")
-    except _JSONValueError as exc:
+    except JSONValueError as exc:
         fail(str(exc))
     except json.JSONDecodeError as exc:
         fail(str(exc)[:200])
@@ -123,18 +137,33 @@ def loads_json(
     return doc
 
 
-def printable(s: object, limit: int = 200) -> str:
-    """``s`` as a terminal-safe string: control characters and surrogates as escapes, cut at
-    ``limit`` characters (``...`` appended)."""
-    text = str(s)
-    out: list[str] = []
-    for ch in text[:limit]:
-        o = ord(ch)
-        if o < 0x20 or 0x7F <= o < 0xA0 or 0xD800 <= o < 0xE000 or o in (0x2028, 0x2029):
-            out.append(f"\\x{o:02x}" if o < 0x100 else f"\\u{o:04x}")
-        else:
-            out.append(ch)
-    return "".join(out) + ("..." if len(text) > limit else "")
+_UNSAFE = re.compile(
+    "[\x00-\x08\x0b-\x1f\x7f-\x9f\u061c\u200e\u200f\u2028\u2029\u202a-\u202e"
+    "\u2066-\u2069\ud800-\udfff]"
+)
+"""Characters a terminal acts on or that reorder text: C0 (but tab and newline), DEL, C1, the
+bidirectional marks, overrides and isolates, the line separators, and lone surrogates (which
+cannot even be encoded)."""
+
+_ONE_LINE_UNSAFE = re.compile(_UNSAFE.pattern[:-1] + "\t\n]")
+
+
+def printable(text: object, limit: int | None = None, *, one_line: bool = False) -> str:
+    """``text`` safe to print: each character of :data:`_UNSAFE` (and with ``one_line`` also
+    tab and newline) as its ``\\xNN`` / ``\\uNNNN`` escape; cut at ``limit`` characters
+    (``...`` appended). Strings that come from files (class names, sources, a header's text, an
+    error naming them) go through this before they reach the terminal, so a crafted file can
+    neither clear the screen nor fake a line of output.
+    """
+    pattern = _ONE_LINE_UNSAFE if one_line else _UNSAFE
+
+    def escape(m: re.Match[str]) -> str:
+        c = ord(m.group())
+        return f"\\x{c:02x}" if c < 0x100 else f"\\u{c:04x}"
+
+    s = str(text)
+    cut = limit is not None and len(s) > limit
+    return pattern.sub(escape, s[:limit] if cut else s) + ("..." if cut else "")
 
 
 def _kind(v: object) -> str:
@@ -234,7 +263,7 @@ def check_text(
         raise error(f"{where}: {field} is {len(v)} characters long, expected at most {max_len}")
     if not _is_surrogate_free(v):
         raise error(f"{where}: {field} {printable(v, 40)!r} holds a lone surrogate")
-    if not control_ok and printable(v, len(v)) != v:
+    if not control_ok and _ONE_LINE_UNSAFE.search(v):
         raise error(
             f"{where}: {field} {printable(v, 40)!r} holds a control character, "
             f"expected printable text"

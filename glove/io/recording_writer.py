@@ -428,23 +428,29 @@ def recover_recording(
     def cat(k: str, dtype, shape=(0,)) -> np.ndarray:
         return np.concatenate(parts[k]) if parts[k] else np.zeros(shape, dtype)
 
-    rec = Recording(
-        t=cat("t", np.float64),
-        angles=cat("angles", np.float64, (0, N_SENSORS)),
-        button=cat("button", bool),
-        label=cat("label", np.int16),
-        phase=cat("phase", np.uint8),
-        user=cat("user", np.int32),
-        class_names=tuple(state["class_names"]),
-        calibration=calibration,
-        source=str(header.get("source", "unknown")),
-        period_s=float(header.get("period_s", SAMPLE_PERIOD_S)),
-        raw=np.concatenate(raws) if raws and len(raws) == n_chunks else None,
-        dropped_bytes=int(state["dropped_bytes"]),
-        dropped_records=int(state["dropped_records"]),
-        meta=meta,
-        gaps=header_gaps(where, state),
-    )
+    gaps = header_gaps(where, state)
+    try:
+        rec = Recording(
+            t=cat("t", np.float64),
+            angles=cat("angles", np.float64, (0, N_SENSORS)),
+            button=cat("button", bool),
+            label=cat("label", np.int16),
+            phase=cat("phase", np.uint8),
+            user=cat("user", np.int32),
+            class_names=tuple(state["class_names"]),
+            calibration=calibration,
+            source=str(header.get("source", "unknown")),
+            period_s=float(header.get("period_s", SAMPLE_PERIOD_S)),
+            raw=np.concatenate(raws) if raws and len(raws) == n_chunks else None,
+            dropped_bytes=int(state["dropped_bytes"]),
+            dropped_records=int(state["dropped_records"]),
+            meta=meta,
+            gaps=gaps,
+        )
+    except RecordingError as exc:  # a header value only the constructor checks (period_s 0)
+        msg = str(exc)
+        source = f"recording from {str(header.get('source', 'unknown'))!r}: "
+        raise RecordingError(f"{where}/{HEADER_FILE}: {msg.removeprefix(source)}") from None
     if save_to is not None:
         rec.save(save_to)
     return rec

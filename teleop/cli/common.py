@@ -7,7 +7,6 @@ import contextlib
 import json
 import math
 import os
-import re
 import signal
 import sys
 import threading
@@ -19,6 +18,7 @@ from typing import TYPE_CHECKING, TextIO
 
 from glove.atomic import atomic_write
 from glove.errors import GloveError
+from glove.validation import printable
 from spotting.errors import SpottingError
 from teleop.errors import TeleopError
 
@@ -332,33 +332,6 @@ def _finite(obj):
     if isinstance(obj, (list, tuple)):
         return [_finite(v) for v in obj]
     return obj
-
-
-_UNSAFE = re.compile(
-    "[\x00-\x08\x0b-\x1f\x7f-\x9f\u061c\u200e\u200f\u2028\u2029\u202a-\u202e"
-    "\u2066-\u2069\ud800-\udfff]"
-)
-"""Characters a terminal acts on or that reorder text: C0 (but tab and newline), DEL, C1, the
-bidirectional marks, overrides and isolates, the line separators, and lone surrogates (which
-cannot even be encoded)."""
-
-
-def printable(text: object, *, one_line: bool = False) -> str:
-    """``text`` safe to print: each character of :data:`_UNSAFE` (and with ``one_line`` also
-    tab and newline) as its ``\\xNN`` / ``\\uNNNN`` escape. Strings that come from files
-    (class names, sources, a header's text, an error naming them) go through this before they
-    reach the terminal, so a crafted file can neither clear the screen nor fake a line of output.
-    """
-    pattern = _ONE_LINE_UNSAFE if one_line else _UNSAFE
-
-    def escape(m: re.Match[str]) -> str:
-        c = ord(m.group())
-        return f"\\x{c:02x}" if c < 0x100 else f"\\u{c:04x}"
-
-    return pattern.sub(escape, str(text))
-
-
-_ONE_LINE_UNSAFE = re.compile(_UNSAFE.pattern[:-1] + "\t\n]")
 
 
 def npz_out(

@@ -46,6 +46,13 @@ from pathlib import Path
 from types import MappingProxyType
 
 from glove.atomic import atomic_write
+from glove.validation import (
+    JSON_HOOKS,
+    JSONValueError,
+    lone_surrogate,
+    printable,
+    read_regular_file,
+)
 from teleop.commands.command import Command
 from teleop.errors import CommandError
 
@@ -257,25 +264,31 @@ class CommandMap:
             CommandError: the file is missing, not JSON, has a duplicated gesture, or is malformed.
         """
         path = Path(path)
+        where = f"command map {path}"
+        if not path.exists():
+            raise CommandError(f"{where}: cannot read (No such file or directory)")
+        raw = read_regular_file(path, where, CommandError, max_bytes=MAX_MAP_BYTES)
         try:
-            text = path.read_text(encoding="utf-8")
-        except OSError as exc:
-            raise CommandError(f"command map {path}: cannot read ({exc.strerror or exc})") from None
+            text = raw.decode("utf-8")
         except UnicodeDecodeError as exc:
             raise CommandError(
-                f"command map {path}: not UTF-8 text (byte {exc.start}: {exc.reason})"
+                f"{where}: not UTF-8 text (byte {exc.start}: {exc.reason})"
             ) from None
         try:
-            data = json.loads(text, object_pairs_hook=_no_duplicates)
+            data = json.loads(text, object_pairs_hook=_no_duplicates, **JSON_HOOKS)
         except RecursionError:
-            raise CommandError(f"command map {path}: JSON nested too deeply") from None
+            raise CommandError(f"{where}: JSON nested too deeply") from None
         except json.JSONDecodeError as exc:
             raise CommandError(
-                f"command map {path}: not valid JSON "
-                f"(line {exc.lineno}, column {exc.colno}: {exc.msg})"
+                f"{where}: not valid JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})"
             ) from None
+        except JSONValueError as exc:  # a huge integer, 1e400, NaN, Infinity
+            raise CommandError(f"{where}: not valid JSON ({exc})") from None
         except CommandError as exc:
-            raise CommandError(f"command map {path}: {exc}") from None
+            raise CommandError(f"{where}: {exc}") from None
+        bad = lone_surrogate(data)
+        if bad is not None:
+            raise CommandError(f"{where}: the string {printable(bad, 40)!r} holds a lone surrogate")
         return cls.from_dict(data, source=f"command map {path}")
 
     def to_json(self, path: str | os.PathLike) -> None:
@@ -283,6 +296,10 @@ class CommandMap:
         path = Path(path)
         with atomic_write(path, "w", encoding="utf-8") as f:
             f.write(json.dumps(self.to_dict(), indent=2, ensure_ascii=False) + "\n")
+
+
+MAX_MAP_BYTES = 2**20
+"""The largest command map read (1 MiB: thousands of gestures)."""
 
 
 def _no_duplicates(pairs: list[tuple[str, object]]) -> dict:

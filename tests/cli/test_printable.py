@@ -4,7 +4,9 @@ reorder or fake a line of output, nor crash the print with a lone surrogate."""
 from __future__ import annotations
 
 import dataclasses
+import json
 
+import numpy as np
 import pytest
 
 from teleop.cli.common import printable
@@ -23,11 +25,31 @@ def test_printable_escapes_what_a_terminal_acts_on_and_keeps_the_rest():
     assert printable("a\nb\tc\r", one_line=True) == "a\\x0ab\\x09c\\x0d"
 
 
+# A lone surrogate is refused when a recording is made or loaded (glove.validation); the rest of
+# NASTY loads and is printed escaped.
+LOADABLE = NASTY.replace("\ud800", "")
+
+
 @pytest.fixture
 def crafted(tmp_path):
     rec = simple_recording(60, seed=1)
-    rec = dataclasses.replace(rec, source=NASTY, class_names=(NASTY, *rec.class_names[1:]))
+    rec = dataclasses.replace(rec, source=LOADABLE, class_names=(LOADABLE, *rec.class_names[1:]))
     return rec.save(tmp_path / "crafted.npz")
+
+
+@pytest.mark.parametrize("field", ["source", "class_names"])
+def test_a_lone_surrogate_in_a_header_is_one_escaped_error_not_a_crash(tmp_path, capsys, field):
+    path = simple_recording(20, seed=1).save(tmp_path / "s.npz")
+    with np.load(path) as z:
+        arrays = dict(z)
+    header = json.loads(arrays["header"].tobytes())
+    header[field] = "\ud800" if field == "source" else ["\ud800", "open"]
+    arrays["header"] = np.frombuffer(json.dumps(header).encode(), np.uint8)  # "\\ud800" in JSON
+    np.savez(path, **arrays)
+    assert main(["info", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "holds a lone surrogate" in err and "\\ud800" in err
+    _clean(err)
 
 
 def _clean(text: str) -> None:

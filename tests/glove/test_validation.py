@@ -127,7 +127,7 @@ def test_loads_json_keeps_ordinary_values():
 
 @given(st.text())
 def test_printable_never_lets_a_control_character_or_surrogate_through(s):
-    out = printable(s, 10_000)
+    out = printable(s, one_line=True)
     assert all(ord(c) >= 0x20 and not 0x7F <= ord(c) < 0xA0 for c in out)
     out.encode("utf-8")  # no surrogate left
     assert printable("\x1b[2Jok\ud800") == "\\x1b[2Jok\\ud800"
