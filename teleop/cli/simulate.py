@@ -5,9 +5,9 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
+from glove.validation import loads_json, read_regular_file
 from teleop.cli.common import Progress, UsageError, add_common, add_seed, npz_out, write_json
 
 HELP = "write a labelled glove recording from the simulated glove"
@@ -89,24 +89,28 @@ def add_arguments(parser) -> None:
     add_common(parser, json_out=True)
 
 
+MAX_CONFIG_BYTES = 2**20
+"""The largest ``--config`` file read (a full config is some 3 kB)."""
+
+
 def _config(text: str | None):
     from glove.sim.simulated import SimConfig
 
     if text is None:
         return SimConfig()
     if text.lstrip().startswith("{"):
-        src, where = text, "--config"
+        src: str | bytes = text
+        where = "--config"
     else:
         path = Path(text)
-        if not path.is_file():
+        if not path.exists():
             raise UsageError(
                 f"--config {text}: no such file (give a JSON file or an inline JSON object)"
             )
-        src, where = path.read_text(encoding="utf-8"), f"--config {path}"
-    try:
-        d = json.loads(src)
-    except json.JSONDecodeError as exc:
-        raise UsageError(f"{where}: not valid JSON ({exc})") from None
+        where = f"--config {path}"
+        src = read_regular_file(path, where, UsageError, max_bytes=MAX_CONFIG_BYTES)
+    # non-UTF-8 text, deep nesting, huge integers, NaN and lone surrogates: one UsageError
+    d = loads_json(src, where, UsageError)
     return SimConfig.from_dict(d, where=where)
 
 

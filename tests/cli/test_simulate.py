@@ -213,3 +213,61 @@ def test_a_negative_seed_is_refused_by_the_parser(tmp_path, capsys):
         main(["simulate", "--out", str(tmp_path / "x.npz"), "--seed", "-3"])
     assert e.value.code == 2
     assert "argument --seed: expected a non-negative integer, got '-3'" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    ("content", "message"),
+    [
+        (b"[" * 100_000, "not valid JSON (nested too deeply)"),
+        (b'{"noise_std_deg": 0.5, "x": "\xff"}', "not valid JSON (not UTF-8 text: byte 29: invalid start byte)"),
+        (b'{"noise_std_deg": ' + b"9" * 4400 + b"}", "not valid JSON (integer 99999"),
+        (b'{"noise_std_deg": 1' + b"0" * 400 + b"}", "not valid JSON (integer 10000"),
+        (b'{"noise_std_deg": NaN}', "not valid JSON (NaN is not a JSON number)"),
+        (b'{"noise_std_deg": "\\ud800"}', "holds a lone surrogate"),
+    ],
+)
+def test_a_hostile_config_file_exits_2_with_one_line(tmp_path, capsys, content, message):
+    cfg = tmp_path / "cfg"
+    cfg.mkdir()
+    (cfg / "c.json").write_bytes(content)
+    out = tmp_path / "x.npz"
+    assert main(["simulate", "--out", str(out), "--config", str(cfg / "c.json")]) == 2
+    err = capsys.readouterr().err
+    assert f"--config {cfg / 'c.json'}: " in err and message in err and err.count("\n") == 1
+    assert not out.exists()
+
+
+def test_a_fifo_given_as_config_is_refused_without_blocking(tmp_path, capsys):
+    import os
+
+    os.mkfifo(tmp_path / "pipe")
+    assert (
+        main(["simulate", "--out", str(tmp_path / "x.npz"), "--config", str(tmp_path / "pipe")])
+        == 2
+    )
+    assert "is not a regular file (a FIFO" in capsys.readouterr().err
+
+
+def test_byte_flipped_config_files_load_or_are_one_input_error(tmp_path):
+    # the fault campaign: 224 of 2 000 flipped configs raised a traceback (UnicodeDecodeError)
+    from glove.sim.config import SimConfig
+    from teleop.cli.common import INPUT_ERRORS
+    from teleop.cli.simulate import _config
+
+    good = json.dumps(SimConfig().to_dict()).encode()
+    rng = np.random.default_rng(2026)
+    path = tmp_path / "c.json"
+    refused = 0
+    for _ in range(400):
+        b = bytearray(good)
+        for _ in range(int(rng.integers(1, 4))):
+            b[int(rng.integers(0, len(b)))] ^= 1 << int(rng.integers(0, 8))
+        path.write_bytes(bytes(b))
+        try:
+            _config(str(path))
+        except INPUT_ERRORS as exc:
+            assert str(exc).startswith(f"--config {path}: ") and "\n" not in str(exc)
+            refused += 1
+        except Exception as exc:  # noqa: BLE001 - the point: nothing else may escape
+            raise AssertionError(f"{bytes(b)!r}: {type(exc).__name__}: {exc}") from exc
+    assert refused > 200
