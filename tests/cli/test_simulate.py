@@ -219,7 +219,10 @@ def test_a_negative_seed_is_refused_by_the_parser(tmp_path, capsys):
     ("content", "message"),
     [
         (b"[" * 100_000, "not valid JSON (nested too deeply)"),
-        (b'{"noise_std_deg": 0.5, "x": "\xff"}', "not valid JSON (not UTF-8 text: byte 29: invalid start byte)"),
+        (
+            b'{"noise_std_deg": 0.5, "x": "\xff"}',
+            "not valid JSON (not UTF-8 text: byte 29: invalid start byte)",
+        ),
         (b'{"noise_std_deg": ' + b"9" * 4400 + b"}", "not valid JSON (integer 99999"),
         (b'{"noise_std_deg": 1' + b"0" * 400 + b"}", "not valid JSON (integer 10000"),
         (b'{"noise_std_deg": NaN}', "not valid JSON (NaN is not a JSON number)"),
