@@ -7,6 +7,7 @@ byte, 1–255 (0 is the record terminator and never occurs in data).
 from __future__ import annotations
 
 import json
+import logging
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -16,7 +17,17 @@ import numpy as np
 from glove.atomic import atomic_write
 from glove.errors import CalibrationError
 from glove.layout import N_SENSORS, RANGE_HI_DEG, RANGE_LO_DEG
-from glove.validation import check_text, loads_json, read_regular_file, require_str
+from glove.validation import (
+    DIGEST_FIELD,
+    check_json_digest,
+    check_text,
+    json_digest,
+    loads_json,
+    read_regular_file,
+    require_str,
+)
+
+logger = logging.getLogger(__name__)
 
 RAW_MIN = 1
 """Smallest raw byte a sensor reports (0 ends a record)."""
@@ -119,8 +130,10 @@ class Calibration:
         path = Path(path)
         if not path.parent.is_dir():
             raise CalibrationError(f"{path}: folder {path.parent} does not exist")
+        d = self.to_dict()
+        d[DIGEST_FIELD] = json_digest(d)
         with atomic_write(path, "w", encoding="utf-8") as f:
-            f.write(json.dumps(self.to_dict(), indent=2) + "\n")
+            f.write(json.dumps(d, indent=2) + "\n")
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> Calibration:
@@ -129,6 +142,8 @@ class Calibration:
             raise CalibrationError(f"{path}: no such calibration file")
         data = read_regular_file(path, str(path), CalibrationError, max_bytes=2**20)
         d = loads_json(data, str(path), CalibrationError, refusal="not a JSON calibration file")
+        if isinstance(d, dict) and not check_json_digest(d, str(path), CalibrationError, "file"):
+            logger.warning("%s: no content digest (written before digests); loaded unchecked", path)
         return cls.from_dict(d, where=str(path))
 
     def __eq__(self, other: object) -> bool:

@@ -18,6 +18,7 @@ another exception. What it guards against (issue 18, a hostile fault campaign):
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import os
@@ -305,6 +306,34 @@ def require_dict(
     if not isinstance(v, dict):
         raise error(f"{where}: {field} is {_kind(v)}, expected a JSON object")
     return v
+
+
+DIGEST_FIELD = "sha256"
+"""The field of a JSON file (and of an archive's header) holding its SHA-256 content digest."""
+
+
+def json_digest(doc: dict) -> str:
+    """The SHA-256 of ``doc`` but its :data:`DIGEST_FIELD`, as canonical JSON (sorted keys, no
+    blanks), in lowercase hex."""
+    plain = json.loads(json.dumps({k: v for k, v in doc.items() if k != DIGEST_FIELD}))
+    text = json.dumps(plain, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def check_json_digest(doc: dict, where: str, error: type[Exception], noun: str) -> bool:
+    """Check ``doc``'s digest; ``False`` when it has none (a file written before digests)."""
+    want = doc.get(DIGEST_FIELD)
+    if want is None:
+        return False
+    if not isinstance(want, str) or not re.fullmatch(r"[0-9a-f]{64}", want):
+        raise error(f"{where}: {DIGEST_FIELD} is {_kind(want)}, expected 64 lowercase hex digits")
+    got = json_digest(doc)
+    if got != want:
+        raise error(
+            f"{where}: content does not match its SHA-256 digest ({DIGEST_FIELD} {want[:16]}..., "
+            f"content {got[:16]}...): the {noun} was changed after it was written"
+        )
+    return True
 
 
 def check_regular_file(path: str | os.PathLike, where: str, error: type[Exception]) -> None:

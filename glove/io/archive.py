@@ -12,8 +12,11 @@ the format's own module.
 from __future__ import annotations
 
 import enum
+import hashlib
 import json
+import logging
 import os
+import re
 import struct
 import tokenize
 import zipfile
@@ -26,9 +29,12 @@ from typing import Any, NoReturn
 import numpy as np
 
 from glove.atomic import atomic_write
-from glove.validation import check_regular_file, loads_json
+from glove.validation import DIGEST_FIELD, check_regular_file, loads_json
+
+logger = logging.getLogger(__name__)
 
 HEADER_MEMBER = "header"
+
 FORMAT_MEMBER = "format"
 VERSION_MEMBER = "version"
 
@@ -81,6 +87,8 @@ class ArchiveSpec:
         max_bytes: the largest total uncompressed size of the members (1 GiB: 70 hours of a
             recording with raw counts); a larger archive (a zip bomb) is refused before anything
             is decompressed.
+        digest: write a SHA-256 content digest in the JSON header and check it on reading (a file
+            without one, written before digests, loads with a warning).
     """
 
     name: str
@@ -91,6 +99,7 @@ class ArchiveSpec:
     compressed: bool = True
     header: HeaderStyle = HeaderStyle.JSON
     max_bytes: int = 2**30
+    digest: bool = True
 
     @property
     def header_members(self) -> tuple[str, ...]:
@@ -201,7 +210,51 @@ def read_archive(path: str | os.PathLike, spec: ArchiveSpec, error: type[Excepti
         )
     for k in spec.header_members:
         del arrays[k]
+    if spec.digest and spec.header is HeaderStyle.JSON:
+        _check_digest(header, arrays, spec, where, fail)
     return Archive(where, header, arrays, spec, error)
+
+
+_HEX64 = re.compile(r"[0-9a-f]{64}")
+
+
+def content_digest(fields: Mapping[str, Any], arrays: Mapping[str, Any]) -> str:
+    """The SHA-256 of a file's content: its header fields (but the digest itself) as canonical
+    JSON, then every member's name, dtype, shape and bytes, by name. A value changed anywhere
+    after writing (a flipped byte under a recomputed CRC, an edited header) changes it."""
+    h = hashlib.sha256()
+    plain = json.loads(json.dumps({k: v for k, v in fields.items() if k != DIGEST_FIELD}))
+    h.update(json.dumps(plain, sort_keys=True, separators=(",", ":")).encode("utf-8"))
+    for name in sorted(arrays):
+        a = np.asarray(arrays[name])
+        h.update(f"\0{name}\0{a.dtype.str}\0{a.shape}\0".encode())
+        h.update(np.ascontiguousarray(a).tobytes())
+    return h.hexdigest()
+
+
+def _check_digest(
+    header: dict[str, Any],
+    arrays: dict[str, np.ndarray],
+    spec: ArchiveSpec,
+    where: str,
+    fail: Callable[[str], NoReturn],
+) -> None:
+    want = header.get(DIGEST_FIELD)
+    if want is None:
+        logger.warning(
+            "%s: no content digest (a %s written before digests); loaded unchecked",
+            where,
+            spec.noun,
+        )
+        return
+    if not isinstance(want, str) or not _HEX64.fullmatch(want):
+        fail(f"header {DIGEST_FIELD} is {want!r:.80}, expected 64 lowercase hex digits")
+    got = content_digest(header, arrays)
+    if got != want:
+        fail(
+            f"content does not match its SHA-256 digest (header {want[:16]}..., content "
+            f"{got[:16]}...): the file was changed after it was written"
+        )
 
 
 # More members than any format has is a damaged (or hostile) archive.
@@ -310,6 +363,8 @@ def write_archive(
                 raise ValueError(f"{spec.name}: header {k} {v!r} contradicts the spec")
             fields[k] = v
         try:
+            if spec.digest:
+                fields[DIGEST_FIELD] = content_digest(fields, arrays)
             text = json.dumps(fields, allow_nan=False)
         except (TypeError, ValueError) as exc:
             raise error(f"{path}: {spec.noun} header is not JSON-serialisable ({exc})") from None

@@ -104,3 +104,28 @@ def test_a_calibration_file_nested_too_deeply_is_one_error(tmp_path):
     with pytest.raises(CalibrationError) as info:
         Calibration.load(p)
     assert str(info.value) == f"{p}: not a JSON calibration file (nested too deeply)"
+
+
+def test_a_saved_calibration_carries_its_digest_and_an_edited_value_is_refused(tmp_path):
+    import json
+
+    p = tmp_path / "c.json"
+    cal = Calibration.default()
+    cal.save(p)
+    d = json.loads(p.read_text())
+    assert len(d["sha256"]) == 64 and Calibration.load(p) == cal
+    d["offset_deg"][3] += 1.0  # valid JSON, a valid calibration: only the digest tells
+    p.write_text(json.dumps(d))
+    with pytest.raises(CalibrationError) as info:
+        Calibration.load(p)
+    assert str(info.value).startswith(f"{p}: content does not match its SHA-256 digest")
+
+
+def test_a_calibration_written_before_digests_loads_with_a_warning(tmp_path, caplog):
+    import json
+
+    p = tmp_path / "old.json"
+    p.write_text(json.dumps(Calibration.default().to_dict()))
+    with caplog.at_level("WARNING", logger="glove.calibration"):
+        assert Calibration.load(p) == Calibration.default()
+    assert f"{p}: no content digest (written before digests); loaded unchecked" in caplog.text

@@ -227,6 +227,8 @@ def test_fuzzed_recording_header_loads_or_is_refused(tmp_path, field, text):
     good = simple_recording(6).save(tmp_path / "good.npz")
     with np.load(good) as z:
         header = json.loads(z["header"].tobytes())
+    # a crafted file need not carry a digest (it would load with a warning): the schema must hold
+    del header["sha256"]
     path = tmp_path / "fuzz.npz"
     _npz_with_header(path, good, _with_field(header, field, text))
     _loads_or_refuses(load_recording, path, RecordingError)

@@ -13,7 +13,11 @@ from spotting.errors import ModelFileError, SpottingError
 from spotting.features import Scaler
 from spotting.mlp import MLP
 from spotting.spotter import Spotter
-from tests.support.glove_fixtures import assert_damage_is_refused, simple_recording
+from tests.support.glove_fixtures import (
+    assert_damage_is_refused,
+    assert_same_file_but_its_digest,
+    simple_recording,
+)
 
 OLD_MODEL = Path(__file__).parent / "data" / "model_v1.npz"
 
@@ -37,7 +41,7 @@ def test_a_model_written_before_model_file_loads_and_decides_as_before(tmp_path)
     assert old.gesture_classes == new.gesture_classes and old.meta == new.meta
     rec = simple_recording(40, seed=3)
     assert old.run(rec) == new.run(rec)
-    assert new.save(tmp_path / "again.npz").read_bytes() == OLD_MODEL.read_bytes()
+    assert_same_file_but_its_digest(new.save(tmp_path / "again.npz"), OLD_MODEL)
 
 
 def test_damaged_model_files_raise_model_file_error(tmp_path):

@@ -4,6 +4,7 @@ a small recording, and damaged copies of a file for the file-format tests."""
 from __future__ import annotations
 
 import io
+import json
 import zipfile
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -184,3 +185,23 @@ def assert_damage_is_refused(
         except Exception as exc:  # noqa: BLE001 - the point: nothing else may escape
             raise AssertionError(f"{what}: {type(exc).__name__}: {exc}") from exc
     return refused
+
+
+def assert_same_file_but_its_digest(new: Path, old: Path) -> None:
+    """``new`` is ``old`` (written before content digests) plus its SHA-256 digest: the same
+    members bit for bit, the same header text with ``"sha256"`` appended, and the digest right."""
+    from glove.io.archive import content_digest
+
+    with np.load(new) as a, np.load(old) as b:
+        assert sorted(a.files) == sorted(b.files)
+        new_arrays = {k: a[k] for k in a.files}
+        old_arrays = {k: b[k] for k in b.files}
+    old_text = old_arrays.pop("header").tobytes()
+    header = json.loads(new_arrays.pop("header").tobytes())
+    for k, v in old_arrays.items():
+        assert new_arrays[k].dtype == v.dtype and new_arrays[k].tobytes() == v.tobytes(), k
+    digest = content_digest(header, new_arrays)
+    assert header.pop("sha256") == digest
+    expected = old_text[:-1] + b', "sha256": "' + digest.encode() + b'"}'
+    with np.load(new) as a:
+        assert a["header"].tobytes() == expected

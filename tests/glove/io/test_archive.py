@@ -9,7 +9,13 @@ import zipfile
 import numpy as np
 import pytest
 
-from glove.io.archive import ArchiveSpec, HeaderStyle, read_archive, write_archive
+from glove.io.archive import (
+    ArchiveSpec,
+    HeaderStyle,
+    content_digest,
+    read_archive,
+    write_archive,
+)
 from tests.support.glove_fixtures import assert_damage_is_refused
 
 
@@ -44,7 +50,9 @@ def test_json_header_puts_format_and_version_first(tmp_path):
         tmp_path / "t.npz", JSON_SPEC, {"a": np.zeros(1)}, ToyError, header={"z": 1}
     )
     with np.load(path) as z:
-        assert z["header"].tobytes() == b'{"format": "toy", "version": 3, "z": 1}'
+        text = z["header"].tobytes()
+    digest = content_digest({"format": "toy", "version": 3, "z": 1}, {"a": np.zeros(1)})
+    assert text == b'{"format": "toy", "version": 3, "z": 1, "sha256": "' + digest.encode() + b'"}'
 
 
 @pytest.mark.parametrize(
@@ -203,3 +211,46 @@ def test_damaged_archives_raise_the_callers_error(tmp_path, spec):
         seed=1,
     )
     assert refused > 200
+
+
+def _rezip(path, **replace):
+    """``path`` with members replaced (``np.savez``: valid CRCs), as a value flip would be."""
+    with np.load(path) as z:
+        arrays = dict(z)
+    arrays.update(replace)
+    np.savez(path, **arrays)
+
+
+def test_a_value_changed_under_valid_crcs_is_refused_by_the_content_digest(tmp_path):
+    a = np.arange(5.0)
+    path = write_archive(tmp_path / "t.npz", JSON_SPEC, {"a": a}, ToyError, header={"n": 1})
+    b = a.copy()
+    b[2] = np.nextafter(b[2], 9)  # one bit of one value: a valid file of another content
+    _rezip(path, a=b)
+    with pytest.raises(ToyError, match=r"t\.npz: content does not match its SHA-256 digest"):
+        read_archive(path, JSON_SPEC, ToyError)
+    path = write_archive(tmp_path / "h.npz", JSON_SPEC, {"a": a}, ToyError, header={"n": 1})
+    with np.load(path) as z:
+        text = z["header"].tobytes().replace(b'"n": 1', b'"n": 2')
+    _rezip(path, header=np.frombuffer(text, np.uint8))
+    with pytest.raises(ToyError, match=r"h\.npz: content does not match its SHA-256 digest"):
+        read_archive(path, JSON_SPEC, ToyError)
+
+
+def test_a_file_written_before_digests_loads_with_a_warning(tmp_path, caplog):
+    path = _json_file(tmp_path / "old.npz", a=np.arange(3.0))
+    with caplog.at_level("WARNING", logger="glove.io.archive"):
+        got = read_archive(path, JSON_SPEC, ToyError)
+    assert np.array_equal(got.arrays["a"], np.arange(3.0))
+    assert f"{path}: no content digest (a toy written before digests); loaded unchecked" in (
+        caplog.text
+    )
+
+
+@pytest.mark.parametrize("value", [5, "abc", "A" * 64])
+def test_a_malformed_digest_is_refused(tmp_path, value):
+    path = _json_file(
+        tmp_path / "d.npz", {"format": "toy", "version": 3, "sha256": value}, a=np.zeros(1)
+    )
+    with pytest.raises(ToyError, match=r"d\.npz: header sha256 is .*, expected 64 lowercase hex"):
+        read_archive(path, JSON_SPEC, ToyError)

@@ -19,6 +19,7 @@ from glove.sample import GloveSample
 from tests.support.glove_fixtures import (
     assert_damage_is_refused,
     assert_recordings_equal,
+    assert_same_file_but_its_digest,
     recordings,
     simple_recording,
 )
@@ -343,7 +344,7 @@ def test_a_recording_written_before_the_archive_helper_loads_as_before():
 def test_resaving_an_old_recording_gives_the_same_bytes(tmp_path):
     path = Path(__file__).parent / "data" / "recording_v1.npz"
     again = load_recording(path).save(tmp_path / "again.npz")
-    assert again.read_bytes() == path.read_bytes()
+    assert_same_file_but_its_digest(again, path)
 
 
 @pytest.mark.parametrize(
