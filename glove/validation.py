@@ -102,10 +102,12 @@ def loads_json(
     *,
     refusal: str = "not valid JSON",
     object_pairs_hook: Callable[[list[tuple[str, Any]]], Any] | None = None,
+    constants_ok: bool = False,
 ) -> Any:
     """Parse ``text`` (UTF-8 bytes or str) as strict JSON; every problem is ``error``.
 
-    ``refusal`` is the message's phrase: ``"<where>: <refusal> (<why>)"``.
+    ``refusal`` is the message's phrase: ``"<where>: <refusal> (<why>)"``. ``constants_ok`` lets
+    ``NaN`` and ``Infinity`` through, for a format whose own field checks name the field.
     """
 
     def fail(why: str) -> NoReturn:
@@ -121,7 +123,7 @@ def loads_json(
             text,
             parse_int=_parse_int,
             parse_float=_parse_float,
-            parse_constant=_parse_constant,
+            parse_constant=float if constants_ok else _parse_constant,
             object_pairs_hook=object_pairs_hook,
         )
     except RecursionError:

@@ -21,6 +21,7 @@ import numpy as np
 
 from glove.errors import GloveValueError
 from glove.layout import CHANNEL_NAMES, N_SENSORS, RANGE_HI_DEG, RANGE_LO_DEG
+from glove.validation import loads_json, read_regular_file
 
 __all__ = [
     "LIBRARY_FORMAT",
@@ -169,21 +170,21 @@ def read_document(path: str | os.PathLike) -> object:
         GloveValueError: the file cannot be read or is not JSON (the message names the file).
     """
     path = Path(path)
+    where = f"hand-shape library {path}"
+    if not path.exists():
+        raise GloveValueError(f"{where}: cannot read (No such file or directory)")
+    raw = read_regular_file(path, where, GloveValueError, max_bytes=MAX_LIBRARY_BYTES)
     try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise GloveValueError(
-            f"hand-shape library {path}: cannot read ({exc.strerror or exc})"
-        ) from None
+        text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
-        raise GloveValueError(
-            f"hand-shape library {path}: not UTF-8 text (byte {exc.start}: {exc.reason})"
-        ) from None
-    try:
-        doc = json.loads(text)
-    except (json.JSONDecodeError, RecursionError) as exc:
-        raise GloveValueError(f"hand-shape library {path}: not valid JSON ({exc})") from None
+        raise GloveValueError(f"{where}: not UTF-8 text (byte {exc.start}: {exc.reason})") from None
+    # huge integers, 1e400, NaN, deep nesting and lone surrogates: one error naming the file
+    doc = loads_json(text, where, GloveValueError)
     return doc
+
+
+MAX_LIBRARY_BYTES = 2**24
+"""The largest hand-shape library read (16 MiB: thousands of shapes)."""
 
 
 def shipped_document() -> object:

@@ -29,13 +29,13 @@ parser.
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from glove.validation import loads_json, read_regular_file
 from teleop.errors import ModelError
 
 __all__ = [
@@ -268,16 +268,15 @@ class RobotSpec:
         p = Path(path)
         if not p.is_file():
             raise RobotSpecError(f"robot spec {p}: not found (expected a JSON file)")
-        try:
-            with p.open("rb") as f:
-                raw = f.read(1_000_001)
-            if len(raw) > 1_000_000:
-                raise RobotSpecError(f"robot spec {p}: larger than 1 MB, not a robot spec")
-            d = json.loads(raw.decode("utf-8"))
-        except (UnicodeDecodeError, ValueError, RecursionError) as exc:
-            if isinstance(exc, RobotSpecError):
-                raise
-            raise RobotSpecError(f"robot spec {p}: not valid UTF-8 JSON ({exc})") from None
+        where = f"robot spec {p}"
+        raw = read_regular_file(p, where, RobotSpecError, max_bytes=2**24)
+        if len(raw) > 1_000_000:
+            raise RobotSpecError(f"{where}: larger than 1 MB, not a robot spec")
+        # huge integers, 1e400, NaN, deep nesting and lone surrogates: one error naming the file
+        # (NaN is left to from_dict, which names the field)
+        d = loads_json(
+            raw, where, RobotSpecError, refusal="not valid UTF-8 JSON", constants_ok=True
+        )
         return cls.from_dict(d, where=f"robot spec {p}", base=p.parent)
 
 
