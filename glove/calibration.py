@@ -116,6 +116,12 @@ class Calibration:
     def from_dict(cls, d: object, where: str = "calibration") -> Calibration:
         if not isinstance(d, dict):
             raise CalibrationError(f"{where}: expected a JSON object, got {type(d).__name__}")
+        unknown = sorted(set(d) - {"user", "gain_deg_per_count", "offset_deg", DIGEST_FIELD})
+        if unknown:  # a damaged key (the digest's: the file would load unchecked) or another file
+            raise CalibrationError(
+                f"{where}: unknown field(s) {', '.join(map(repr, unknown))}; a calibration "
+                f"holds user, gain_deg_per_count, offset_deg and {DIGEST_FIELD}"
+            )
         missing = [k for k in ("gain_deg_per_count", "offset_deg") if k not in d]
         if missing:
             raise CalibrationError(f"{where}: missing field(s) {', '.join(missing)}")

@@ -196,8 +196,12 @@ def library_from_doc(doc: object, where: str = "hand-shape library") -> HandShap
             :data:`MIN_SHAPES` shapes, a bad or duplicate name, a missing channel, an angle out of
             the joint ranges).
     """
-    shapes, rest, name = parse_document(doc, where)
-    return HandShapeLibrary(shapes, rest, name, where)
+    try:
+        shapes, rest, name = parse_document(doc, where)
+        return HandShapeLibrary(shapes, rest, name, where)
+    except GloveValueError as exc:  # a shape's own check ("hand shape 'G7': ..."): name the file
+        msg = str(exc)
+        raise GloveValueError(msg if where in msg else f"{where}: {msg}") from None
 
 
 def parse_library(

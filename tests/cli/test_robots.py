@@ -130,3 +130,17 @@ def test_the_redundant_arm_gets_a_posture_task_and_the_reference_ik():
     assert jog.ik_backend is IKBackend.MINK and jog.fast_ik is None
     _, jog = build_cell("ur5e")
     assert jog.n_joints == 6 and jog.posture_task is None and jog.ik_backend is IKBackend.FAST
+
+
+def test_byte_flipped_robot_specs_load_or_are_one_robot_spec_error(tmp_path):
+    from tests.support.glove_fixtures import assert_flips_are_refused
+
+    for p in models_dir().iterdir():  # the spec's MJCF files, beside it
+        if p.suffix == ".xml":
+            shutil.copy(p, tmp_path / p.name)
+    good = (models_dir() / "ur5e.json").read_bytes()
+    path = tmp_path / "spec.json"
+    refused = assert_flips_are_refused(
+        good, RobotSpec.from_file, RobotSpecError, path, n=200, seed=3, where=f"robot spec {path}"
+    )
+    assert refused > 100

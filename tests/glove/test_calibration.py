@@ -129,3 +129,14 @@ def test_a_calibration_written_before_digests_loads_with_a_warning(tmp_path, cap
     with caplog.at_level("WARNING", logger="glove.calibration"):
         assert Calibration.load(p) == Calibration.default()
     assert f"{p}: no content digest (written before digests); loaded unchecked" in caplog.text
+
+
+def test_byte_flipped_calibration_files_load_or_are_one_calibration_error(tmp_path):
+    from tests.support.glove_fixtures import assert_flips_are_refused
+
+    good = tmp_path / "good.json"
+    Calibration.default().save(good)
+    refused = assert_flips_are_refused(
+        good.read_bytes(), Calibration.load, CalibrationError, tmp_path / "c.json", n=300, seed=4
+    )
+    assert refused == 300  # the digest catches every flip that still parses

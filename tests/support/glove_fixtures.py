@@ -205,3 +205,41 @@ def assert_same_file_but_its_digest(new: Path, old: Path) -> None:
     expected = old_text[:-1] + b', "sha256": "' + digest.encode() + b'"}'
     with np.load(new) as a:
         assert a["header"].tobytes() == expected
+
+
+def flipped_bytes(data: bytes, n: int, *, seed: int) -> Iterator[bytes]:
+    """``n`` seeded mutants of a text file's bytes, one to three bits flipped in each."""
+    rng = np.random.default_rng(seed)
+    for _ in range(n):
+        b = bytearray(data)
+        for _ in range(int(rng.integers(1, 4))):
+            b[int(rng.integers(0, len(b)))] ^= 1 << int(rng.integers(0, 8))
+        yield bytes(b)
+
+
+def assert_flips_are_refused(
+    data: bytes,
+    load: Callable[[Path], object],
+    error: type[Exception] | tuple[type[Exception], ...],
+    path: Path,
+    *,
+    n: int,
+    seed: int,
+    where: str | None = None,
+) -> int:
+    """Load every byte-flipped mutant of ``data`` written to ``path``: each loads or raises
+    ``error`` on one line naming the file (starting with ``where`` when given). Returns how many were
+    refused; any other exception fails the test."""
+    refused = 0
+    for mutant in flipped_bytes(data, n, seed=seed):
+        path.write_bytes(mutant)
+        try:
+            load(path)
+        except error as exc:
+            msg = str(exc)
+            named = msg.startswith(where) if where else str(path) in msg
+            assert named and "\n" not in msg, msg
+            refused += 1
+        except Exception as exc:  # noqa: BLE001 - the point: nothing else may escape
+            raise AssertionError(f"{mutant!r:.300}: {type(exc).__name__}: {exc}") from exc
+    return refused

@@ -228,3 +228,12 @@ def test_a_shape_name_must_be_a_string(tmp_path):
     doc["shapes"][1]["name"] = 7
     with pytest.raises(GloveValueError, match="shape name 7 is not a name"):
         parse_library(doc, "lib.json")
+
+
+def test_byte_flipped_libraries_load_or_are_one_glove_value_error(tmp_path):
+    from tests.support.glove_fixtures import assert_flips_are_refused
+
+    good = resources.files("glove.sim").joinpath("data/handshapes.json").read_bytes()
+    path = tmp_path / "lib.json"
+    refused = assert_flips_are_refused(good, load_library, GloveValueError, path, n=200, seed=9)
+    assert refused > 20

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from teleop.commands.command import Command
@@ -293,3 +293,58 @@ def test_a_map_that_is_not_utf8_or_nested_too_deeply_is_one_line_naming_the_file
     with pytest.raises(CommandError) as ei:
         CommandMap.from_json(deep)
     assert str(ei.value) == f"command map {deep}: JSON nested too deeply"
+
+
+def test_byte_flipped_command_maps_load_or_are_one_command_error(tmp_path):
+    from tests.support.glove_fixtures import assert_flips_are_refused
+
+    good = tmp_path / "good.json"
+    CommandMap.paper().to_json(good)
+    path = tmp_path / "m.json"
+    refused = assert_flips_are_refused(
+        good.read_bytes(),
+        CommandMap.from_json,
+        CommandError,
+        path,
+        n=300,
+        seed=7,
+        where=f"command map {path}",
+    )
+    assert refused > 200
+
+
+_HOSTILE_JSON = st.sampled_from(
+    [
+        "9" * 4400,
+        "1" + "0" * 400,
+        "1e400",
+        "NaN",
+        "-Infinity",
+        '"\\ud800"',
+        '"\\u001b[2J"',
+        "[" * 3000 + "]" * 3000,
+        "null",
+        "5",
+        "[]",
+        "{}",
+        '{"on": "X+"}',
+        '{"on": 1, "off": []}',
+    ]
+)
+
+
+@settings(max_examples=80, deadline=None)
+@given(
+    key=st.sampled_from(["G1", "G2", "\\ud800", "G\\u001b[2J", "", "name"]),
+    value=_HOSTILE_JSON,
+)
+def test_fuzzed_command_map_loads_or_is_one_command_error(tmp_path_factory, key, value):
+    path = tmp_path_factory.mktemp("map") / "m.json"
+    doc = json.loads(json.dumps(CommandMap.paper().to_dict()))
+    doc["@@K@@"] = "@@V@@"
+    text = json.dumps(doc).replace('"@@K@@"', json.dumps(key).replace("\\\\", "\\"))
+    path.write_text(text.replace('"@@V@@"', value), encoding="utf-8")
+    try:
+        CommandMap.from_json(path)
+    except CommandError as exc:
+        assert str(exc).startswith(f"command map {path}") and "\n" not in str(exc)
