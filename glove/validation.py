@@ -66,9 +66,19 @@ def _is_surrogate_free(s: str) -> bool:
     return True
 
 
-JSON_HOOKS: dict[str, Callable[[str], Any]] = {}
-"""The ``json.loads`` hooks of :func:`loads_json` (they raise :class:`JSONValueError`), for a
-loader that parses with hooks of its own and words its own messages."""
+def parse_json(
+    text: str, *, object_pairs_hook: Callable[[list[tuple[str, Any]]], Any] | None = None
+) -> Any:
+    """``json.loads`` with the bounds of :func:`loads_json`, for a loader that words its own
+    messages: raises :class:`JSONValueError` (a huge integer, 1e400, ``NaN``) besides what
+    ``json.loads`` raises. Lone surrogates are left to :func:`lone_surrogate`."""
+    return json.loads(
+        text,
+        parse_int=_parse_int,
+        parse_float=_parse_float,
+        parse_constant=_parse_constant,
+        object_pairs_hook=object_pairs_hook,
+    )
 
 
 def lone_surrogate(doc: Any) -> str | None:
@@ -90,9 +100,6 @@ def _check_strings(doc: Any) -> str | None:
         elif isinstance(v, list):
             stack.extend(v)
     return None
-
-
-JSON_HOOKS.update(parse_int=_parse_int, parse_float=_parse_float, parse_constant=_parse_constant)
 
 
 def loads_json(

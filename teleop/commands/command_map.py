@@ -47,9 +47,9 @@ from types import MappingProxyType
 
 from glove.atomic import atomic_write
 from glove.validation import (
-    JSON_HOOKS,
     JSONValueError,
     lone_surrogate,
+    parse_json,
     printable,
     read_regular_file,
 )
@@ -275,7 +275,7 @@ class CommandMap:
                 f"{where}: not UTF-8 text (byte {exc.start}: {exc.reason})"
             ) from None
         try:
-            data = json.loads(text, object_pairs_hook=_no_duplicates, **JSON_HOOKS)
+            data = parse_json(text, object_pairs_hook=_no_duplicates)
         except RecursionError:
             raise CommandError(f"{where}: JSON nested too deeply") from None
         except json.JSONDecodeError as exc:

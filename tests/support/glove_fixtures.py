@@ -228,8 +228,8 @@ def assert_flips_are_refused(
     where: str | None = None,
 ) -> int:
     """Load every byte-flipped mutant of ``data`` written to ``path``: each loads or raises
-    ``error`` on one line naming the file (starting with ``where`` when given). Returns how many were
-    refused; any other exception fails the test."""
+    ``error`` on one line naming the file (starting with ``where`` when given). Returns how many
+    were refused; any other exception fails the test."""
     refused = 0
     for mutant in flipped_bytes(data, n, seed=seed):
         path.write_bytes(mutant)
