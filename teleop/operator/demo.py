@@ -35,6 +35,7 @@ from glove.sim.handshapes import HandShapeLibrary
 from glove.sim.scripts import training_demonstrations
 from glove.sim.simulated import population, simulate_session
 from glove.sim.synthetic_user import SyntheticUser
+from glove.validation import loads_json, read_regular_file
 from spotting.config import SpotterConfig
 from spotting.errors import SpottingError
 from spotting.experiments.paper_tests import PAPER_GESTURES
@@ -139,10 +140,8 @@ def demo_spotter_config(name: str, seed: int) -> SpotterConfig:
             f"unknown demo spotter configuration {name!r}; expected one of "
             f"{', '.join(DEMO_CONFIGS)} or a JSON file of SpotterConfig fields"
         )
-    try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, ValueError) as exc:
-        raise SpottingError(f"{path}: not a readable JSON file ({exc})") from None
+    raw = read_regular_file(path, str(path), SpottingError, max_bytes=2**20)
+    doc = loads_json(raw, str(path), SpottingError, refusal="not a readable JSON file")
     try:
         return SpotterConfig.from_dict(doc, where=str(path)).replace(seed=seed)
     except (SpottingError, TypeError) as exc:

@@ -112,6 +112,14 @@ def test_a_config_file_trains_that_spotter(tmp_path):
     f.write_text('{"epochs": "many"}')
     with pytest.raises(SpottingError, match=r"cfg.json: SpotterConfig.epochs must be an integer"):
         demo_spotter_config(str(f), seed=4)
+    for text, why in [
+        ("[" * 100_000, "nested too deeply"),
+        ('{"epochs": ' + "9" * 4400 + "}", r"beyond ±2\*\*63"),
+        ('{"alpha": NaN}', "NaN is not a JSON number"),
+    ]:
+        f.write_text(text)
+        with pytest.raises(SpottingError, match=rf"cfg\.json: not a readable JSON file .*{why}"):
+            demo_spotter_config(str(f), seed=4)
 
 
 def test_an_out_that_is_a_file_exits_2(tmp_path, capsys):
