@@ -317,3 +317,33 @@ def test_a_surrogate_or_a_huge_integer_never_reaches_a_saved_recording(tmp_path)
         dataclasses.replace(rec, class_names=("\ud800", "open"))
     with pytest.raises(RecordingError, match="meta would not load back"):
         dataclasses.replace(rec, meta={"n": 10**30})
+
+
+# --- a byte-flip test per text format -----------------------------------------------------------
+
+
+def test_byte_flipped_csv_recordings_load_or_are_one_recording_error(tmp_path):
+    from tests.support.glove_fixtures import assert_flips_are_refused
+
+    good = save_csv(simple_recording(8), tmp_path / "good.csv").read_bytes()
+    refused = assert_flips_are_refused(
+        good, load_csv, RecordingError, tmp_path / "f.csv", n=300, seed=12
+    )
+    assert refused > 100
+
+
+def test_byte_flipped_partial_headers_recover_or_are_one_recording_error(tmp_path):
+    from tests.support.glove_fixtures import assert_flips_are_refused
+
+    folder = _partial(tmp_path)
+    good = (folder / HEADER_FILE).read_bytes()
+    refused = assert_flips_are_refused(
+        good,
+        lambda _p: recover_recording(folder),
+        RecordingError,
+        folder / HEADER_FILE,
+        n=200,
+        seed=13,
+        where=str(folder),
+    )
+    assert refused > 100

@@ -7,6 +7,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from spotting.config import SpotterConfig
 from spotting.errors import ModelFileError, SpottingError
@@ -230,3 +232,65 @@ def test_a_spotter_with_an_unloadable_weight_is_never_written(tmp_path):
     with pytest.raises(ModelFileError, match="net1_W1"):
         s.save(tmp_path / "big.npz")
     assert not (tmp_path / "big.npz").exists()
+
+
+_HOSTILE = [
+    '"BIG"',
+    '"HUGE"',
+    "1e400",
+    "NaN",
+    "-Infinity",
+    '"\\ud800"',
+    '"\\u001b[2J"',
+    "[" * 3000 + "]" * 3000,
+    "null",
+    "true",
+    "-1",
+    "0",
+    "0.5",
+    '"x"',
+    "[]",
+    "{}",
+    '["G1", "G1"]',
+    '["G1", ""]',
+    "[1]",
+]
+
+
+@settings(max_examples=80, deadline=None)
+@given(
+    field=st.sampled_from(
+        [
+            "gesture_classes",
+            "nongesture_classes",
+            "meta",
+            "config",
+            "config.n_lag",
+            "config.hidden",
+            "config.min_active_k",
+            "config.alpha",
+            "config.trainer",
+            "config.nongestures",
+            "config.seed",
+        ]
+    ),
+    value=st.sampled_from(_HOSTILE),
+)
+def test_fuzzed_model_header_loads_or_is_one_model_file_error(tmp_path_factory, field, value):
+    tmp = tmp_path_factory.mktemp("fuzz")
+
+    def edit(h):
+        *outer, last = field.split(".")
+        (h[outer[0]] if outer else h)[last] = "@@V@@"
+
+    path = _rewrite_header(tmp, edit)
+    with np.load(path) as z:
+        arrays = dict(z)
+    text = arrays["header"].tobytes().decode().replace('"@@V@@"', value)
+    text = text.replace('"BIG"', "9" * 4400).replace('"HUGE"', "1" + "0" * 400)
+    arrays["header"] = np.frombuffer(text.encode(), np.uint8)
+    np.savez(path, **arrays)
+    try:
+        Spotter.load(path)
+    except ModelFileError as exc:
+        assert str(exc).startswith(str(path)) and "\n" not in str(exc)

@@ -321,6 +321,30 @@ def test_damaged_recording_files_raise_recording_error(tmp_path):
     assert refused > 300
 
 
+def test_a_value_flip_under_valid_crcs_never_loads_as_another_recording(tmp_path):
+    # before content digests, a member flipped and re-zipped (valid CRCs) loaded as a valid
+    # recording of other values; now a mutant loads only with the original content (a flip in
+    # the zip's own bookkeeping) or, its digest key itself damaged, as an unchecked old file
+    from tests.support.glove_fixtures import damaged_copies
+
+    original = simple_recording(30, seed=7)
+    data = original.save(tmp_path / "good.npz").read_bytes()
+    path = tmp_path / "m.npz"
+    loaded = 0
+    for _what, mutant in damaged_copies(data, 300, seed=5):
+        path.write_bytes(mutant)
+        try:
+            back = load_recording(path)
+        except RecordingError:
+            continue
+        loaded += 1
+        with np.load(path) as z:
+            digested = b'"sha256"' in z["header"].tobytes()
+        if digested:
+            assert_recordings_equal(back, original)
+    assert loaded < 15
+
+
 @pytest.mark.slow
 def test_two_thousand_damaged_recordings_raise_recording_error(tmp_path):
     # the fault campaign: no traceback in 2 000 mutants (truncations, flips, re-zipped members)
