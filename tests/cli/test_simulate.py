@@ -5,6 +5,8 @@ import json
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from glove.io.recording import Phase, load_recording
 from teleop.cli.main import main
@@ -274,3 +276,40 @@ def test_byte_flipped_config_files_load_or_are_one_input_error(tmp_path):
         except Exception as exc:  # noqa: BLE001 - the point: nothing else may escape
             raise AssertionError(f"{bytes(b)!r}: {type(exc).__name__}: {exc}") from exc
     assert refused > 200
+
+
+@settings(max_examples=80, deadline=None)
+@given(
+    field=st.sampled_from(["noise_std_deg", "tremor_hz", "style_std_deg", "period_s", "nois"]),
+    value=st.sampled_from(
+        [
+            "9" * 4400,
+            "1" + "0" * 400,
+            "1e400",
+            "NaN",
+            "Infinity",
+            '"\\ud800"',
+            "null",
+            "[]",
+            "[" * 3000 + "]" * 3000,
+            '"x"',
+            "-1",
+            "0",
+            "true",
+            "[1, 2]",
+            "{}",
+            "[1e308, 1e308]",
+        ]
+    ),
+)
+def test_fuzzed_simulator_config_is_a_config_or_one_input_error(tmp_path_factory, field, value):
+    from teleop.cli.common import INPUT_ERRORS
+    from teleop.cli.simulate import _config
+
+    path = tmp_path_factory.mktemp("cfg") / "c.json"
+    path.write_text('{"' + field + '": ' + value + '}', encoding="utf-8")
+    for arg in (str(path), path.read_text(encoding="utf-8")):  # a file, and inline
+        try:
+            _config(arg)
+        except INPUT_ERRORS as exc:
+            assert "--config" in str(exc) and "\n" not in str(exc)
