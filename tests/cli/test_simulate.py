@@ -307,7 +307,7 @@ def test_fuzzed_simulator_config_is_a_config_or_one_input_error(tmp_path_factory
     from teleop.cli.simulate import _config
 
     path = tmp_path_factory.mktemp("cfg") / "c.json"
-    path.write_text('{"' + field + '": ' + value + '}', encoding="utf-8")
+    path.write_text('{"' + field + '": ' + value + "}", encoding="utf-8")
     for arg in (str(path), path.read_text(encoding="utf-8")):  # a file, and inline
         try:
             _config(arg)
