@@ -155,12 +155,14 @@ def _sniff(magic: bytes) -> str | None:
     return "not a zip archive"
 
 
-def read_archive(path: str | os.PathLike, spec: ArchiveSpec, error: type[Exception]) -> Archive:
-    """Read ``path`` as ``spec``; every problem raises ``error("<path>: <what was expected>")``.
-
-    Checks, in order: the file exists and is a file; it is a zip archive; every member loads without
-    pickle; the header names ``spec.name`` and holds exactly the integer ``spec.version`` (``true``,
-    ``1.0`` and ``"1"`` are refused); every required member is present and no unknown one is.
+def read_npz(
+    path: str | os.PathLike, error: type[Exception], *, noun: str, max_bytes: int
+) -> dict[str, np.ndarray]:
+    """Every member of the ``.npz`` file ``path``, safely: a regular file (a FIFO would block), a
+    zip archive whose members declare at most ``max_bytes`` uncompressed (checked before anything
+    is inflated), no pickle, every member a ``.npy`` array. Any problem is
+    ``error("<path>: <what>")``; ``noun`` names the file in messages (``"episode"``).
+    :func:`read_archive` reads through it; a format with its own header scheme may too.
     """
     path = Path(path)
     where = str(path)
@@ -169,11 +171,11 @@ def read_archive(path: str | os.PathLike, spec: ArchiveSpec, error: type[Excepti
         raise error(f"{where}: {what}")
 
     if not path.exists():
-        fail(f"no such {spec.noun} file")
+        fail(f"no such {noun} file")
     if path.is_dir():
-        fail(f"is a folder, expected a {spec.noun} file (.npz)")
+        fail(f"is a folder, expected a {noun} file (.npz)")
     check_regular_file(path, where, error)
-    unreadable = f"not a readable .npz {spec.noun}"
+    unreadable = f"not a readable .npz {noun}"
     try:
         with open(path, "rb") as f:
             why = _sniff(f.read(6))
@@ -181,7 +183,7 @@ def read_archive(path: str | os.PathLike, spec: ArchiveSpec, error: type[Excepti
         fail(f"cannot be read ({exc})")
     if why is not None:
         fail(f"{unreadable} ({why})")
-    _check_sizes(path, spec, unreadable, fail)
+    _check_sizes(path, noun, max_bytes, unreadable, fail)
     try:
         with np.load(path, allow_pickle=False) as z:
             arrays = {k: z[k] for k in z.files}
@@ -196,6 +198,23 @@ def read_archive(path: str | os.PathLike, spec: ArchiveSpec, error: type[Excepti
             fail(f"{unreadable} (member {k!r} is not a .npy array)")
         if v.dtype.kind == "U" and not _valid_code_points(v):
             fail(f"{unreadable} (member {k!r} holds characters beyond U+10FFFF)")
+    return arrays
+
+
+def read_archive(path: str | os.PathLike, spec: ArchiveSpec, error: type[Exception]) -> Archive:
+    """Read ``path`` as ``spec``; every problem raises ``error("<path>: <what was expected>")``.
+
+    Checks, in order: the file exists and is a file; it is a zip archive; every member loads without
+    pickle; the header names ``spec.name`` and holds exactly the integer ``spec.version`` (``true``,
+    ``1.0`` and ``"1"`` are refused); every required member is present and no unknown one is.
+    """
+    path = Path(path)
+    where = str(path)
+
+    def fail(what: str) -> NoReturn:
+        raise error(f"{where}: {what}")
+
+    arrays = read_npz(path, error, noun=spec.noun, max_bytes=spec.max_bytes)
     header = _read_header(arrays, spec, fail, where, error)
     known = set(spec.header_members) | set(spec.required) | set(spec.optional)
     missing = [k for k in spec.required if k not in arrays]
@@ -261,8 +280,10 @@ def _check_digest(
 _MAX_MEMBERS = 256
 
 
-def _check_sizes(path: Path, spec: ArchiveSpec, unreadable: str, fail: Callable[[str], NoReturn]):
-    """Refuse an archive whose members declare more than ``spec.max_bytes`` uncompressed, before
+def _check_sizes(
+    path: Path, noun: str, max_bytes: int, unreadable: str, fail: Callable[[str], NoReturn]
+) -> None:
+    """Refuse an archive whose members declare more than ``max_bytes`` uncompressed, before
     decompressing any (zipfile never inflates a member past its declared size)."""
     try:
         with zipfile.ZipFile(path) as z:
@@ -272,10 +293,10 @@ def _check_sizes(path: Path, spec: ArchiveSpec, unreadable: str, fail: Callable[
     if len(infos) > _MAX_MEMBERS:
         fail(f"{unreadable} ({len(infos)} members, expected at most {_MAX_MEMBERS})")
     total = sum(i.file_size for i in infos)
-    if total > spec.max_bytes:
+    if total > max_bytes:
         fail(
-            f"members would decompress to {total} bytes, expected at most {spec.max_bytes} "
-            f"(a {spec.noun} file is never that large; refused before decompressing)"
+            f"members would decompress to {total} bytes, expected at most {max_bytes} "
+            f"(a {noun} file is never that large; refused before decompressing)"
         )
 
 

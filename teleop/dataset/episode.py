@@ -21,6 +21,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from glove.atomic import atomic_write
+from glove.io.archive import read_npz
+from glove.validation import loads_json
 from teleop.control.loop import TIME_EPS_S, Trace
 from teleop.errors import TeleopError
 
@@ -29,6 +31,8 @@ __all__ = ["EPISODE_FORMAT", "EPISODE_VERSION", "Episode", "EpisodeError", "epis
 EPISODE_FORMAT = "glove-teleop-episode"
 """The ``format`` of an episode file's ``meta``."""
 EPISODE_VERSION = 1
+MAX_EPISODE_BYTES = 2**30
+"""The largest uncompressed episode read (1 GiB: hours of 100 Hz ticks)."""
 """The layout version of an episode file."""
 
 _ARRAYS = ("t_s", "q_rad", "qd_rad_s", "q_target_rad", "twist", "tcp_pos_m", "tcp_quat_wxyz")
@@ -157,13 +161,16 @@ class Episode:
                 wrong.
         """
         path = Path(path)
+        # a FIFO, a zip bomb, a pickle or a damaged zip: one EpisodeError naming the file
+        data = read_npz(path, EpisodeError, noun="episode", max_bytes=MAX_EPISODE_BYTES)
+        if "meta" not in data:
+            raise EpisodeError(f"{path}: missing array 'meta'; not a glove-teleop episode file")
+        meta = loads_json(str(data["meta"]), str(path), EpisodeError, refusal="meta is not JSON")
+        if not isinstance(meta, dict):
+            raise EpisodeError(
+                f"{path}: meta is not a JSON object; not a glove-teleop episode file"
+            )
         try:
-            with np.load(path, allow_pickle=False) as z:
-                data = {k: z[k] for k in z.files}
-        except (OSError, ValueError, EOFError) as exc:
-            raise EpisodeError(f"{path}: not a readable episode file ({exc})") from None
-        try:
-            meta = json.loads(str(data["meta"]))
             if meta.get("format") != EPISODE_FORMAT:
                 raise EpisodeError(f"{path}: not a glove-teleop episode file")
             if meta.get("version") != EPISODE_VERSION:

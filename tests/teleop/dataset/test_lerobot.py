@@ -5,6 +5,7 @@ the recorded TCP path within 1 mm."""
 from __future__ import annotations
 
 import json
+import os
 
 import numpy as np
 import pytest
@@ -131,8 +132,14 @@ def test_an_episode_file_round_trips(tmp_path, pick_place):
 
 def test_bad_inputs_are_refused_naming_the_problem(tmp_path, pick_place):
     (tmp_path / "junk.npz").write_bytes(b"not a zip")
-    with pytest.raises(EpisodeError, match="junk.npz: not a readable episode file"):
+    with pytest.raises(EpisodeError, match=r"junk\.npz: not a readable \.npz episode"):
         Episode.load(tmp_path / "junk.npz")
+    os.mkfifo(tmp_path / "pipe.npz")
+    with pytest.raises(EpisodeError, match=r"pipe\.npz: is not a regular file"):
+        Episode.load(tmp_path / "pipe.npz")
+    np.savez(tmp_path / "deep.npz", meta=np.array("[" * 100_000))
+    with pytest.raises(EpisodeError, match=r"deep\.npz: meta is not JSON \(nested too deeply\)"):
+        Episode.load(tmp_path / "deep.npz")
     np.savez(tmp_path / "other.npz", meta=np.array('{"format": "x"}'))
     with pytest.raises(EpisodeError, match="not a glove-teleop episode file"):
         Episode.load(tmp_path / "other.npz")
