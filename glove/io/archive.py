@@ -156,12 +156,18 @@ def _sniff(magic: bytes) -> str | None:
 
 
 def read_npz(
-    path: str | os.PathLike, error: type[Exception], *, noun: str, max_bytes: int
+    path: str | os.PathLike,
+    error: type[Exception],
+    *,
+    noun: str,
+    max_bytes: int,
+    unreadable: str | None = None,
 ) -> dict[str, np.ndarray]:
     """Every member of the ``.npz`` file ``path``, safely: a regular file (a FIFO would block), a
     zip archive whose members declare at most ``max_bytes`` uncompressed (checked before anything
     is inflated), no pickle, every member a ``.npy`` array. Any problem is
-    ``error("<path>: <what>")``; ``noun`` names the file in messages (``"episode"``).
+    ``error("<path>: <what>")``; ``noun`` names the file in messages (``"episode"``), and
+    ``unreadable`` the phrase of a damaged file (default ``"not a readable .npz <noun>"``).
     :func:`read_archive` reads through it; a format with its own header scheme may too.
     """
     path = Path(path)
@@ -175,7 +181,7 @@ def read_npz(
     if path.is_dir():
         fail(f"is a folder, expected a {noun} file (.npz)")
     check_regular_file(path, where, error)
-    unreadable = f"not a readable .npz {noun}"
+    unreadable = unreadable or f"not a readable .npz {noun}"
     try:
         with open(path, "rb") as f:
             why = _sniff(f.read(6))

@@ -162,7 +162,13 @@ class Episode:
         """
         path = Path(path)
         # a FIFO, a zip bomb, a pickle or a damaged zip: one EpisodeError naming the file
-        data = read_npz(path, EpisodeError, noun="episode", max_bytes=MAX_EPISODE_BYTES)
+        data = read_npz(
+            path,
+            EpisodeError,
+            noun="episode",
+            max_bytes=MAX_EPISODE_BYTES,
+            unreadable="not a readable episode file",
+        )
         if "meta" not in data:
             raise EpisodeError(f"{path}: missing array 'meta'; not a glove-teleop episode file")
         meta = loads_json(str(data["meta"]), str(path), EpisodeError, refusal="meta is not JSON")

@@ -132,7 +132,7 @@ def test_an_episode_file_round_trips(tmp_path, pick_place):
 
 def test_bad_inputs_are_refused_naming_the_problem(tmp_path, pick_place):
     (tmp_path / "junk.npz").write_bytes(b"not a zip")
-    with pytest.raises(EpisodeError, match=r"junk\.npz: not a readable \.npz episode"):
+    with pytest.raises(EpisodeError, match="junk.npz: not a readable episode file"):
         Episode.load(tmp_path / "junk.npz")
     os.mkfifo(tmp_path / "pipe.npz")
     with pytest.raises(EpisodeError, match=r"pipe\.npz: is not a regular file"):
