@@ -30,6 +30,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from glove.atomic import atomic_write
+from glove.validation import loads_json, read_regular_file
 from teleop.dataset.episode import Episode, EpisodeError
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -411,10 +412,14 @@ def read_frames(root: str | Path, episode_index: int | None = None) -> dict[str,
     import pyarrow.parquet as pq
 
     root = Path(root)
-    try:
-        info = json.loads((root / "meta" / "info.json").read_text(encoding="utf-8"))
-    except (OSError, ValueError) as exc:
-        raise DatasetError(f"{root}: not a LeRobot dataset ({exc})") from None
+    info_path = root / "meta" / "info.json"
+    if not info_path.exists():
+        raise DatasetError(f"{root}: not a LeRobot dataset (no meta/info.json)")
+    raw = read_regular_file(info_path, f"{root}: meta/info.json", DatasetError, max_bytes=2**24)
+    # deep nesting, huge integers, NaN, non-UTF-8 text: one DatasetError naming the dataset
+    info = loads_json(raw, str(root), DatasetError, refusal="not a LeRobot dataset")
+    if not isinstance(info, dict) or not isinstance(info.get("features"), dict):
+        raise DatasetError(f"{root}: not a LeRobot dataset (meta/info.json has no features object)")
     paths = sorted((root / "data").glob("*/*.parquet"))
     if not paths:
         raise DatasetError(f"{root}: no data files under data/")
