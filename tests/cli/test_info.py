@@ -196,3 +196,24 @@ def test_gaps_counted_while_recording_are_printed(tmp_path, capsys):
     assert "gaps seen  0 while recording (0 silences; 0 records lost, torn or garbled)\n" in (
         capsys.readouterr().out
     )
+
+
+@pytest.mark.parametrize("suffix", [".npz", ".csv"])
+def test_a_fifo_given_as_the_recording_exits_2_without_hanging(tmp_path, capsys, suffix):
+    import os
+
+    fifo = tmp_path / f"pipe{suffix}"
+    os.mkfifo(fifo)
+    assert main(["info", str(fifo)]) == 2  # before: the read blocked forever
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"{fifo}: is not a regular file (a FIFO" in err
+
+
+def test_evaluate_refuses_a_fifo_model_with_exit_2(tmp_path, capsys):
+    import os
+
+    fifo = tmp_path / "m.npz"
+    os.mkfifo(fifo)
+    data = simple_recording(20).save(tmp_path / "r.npz")
+    assert main(["evaluate", "--model", str(fifo), "--data", str(data)]) == 2
+    assert f"{fifo}: is not a regular file (a FIFO" in capsys.readouterr().err
