@@ -407,9 +407,29 @@ def _check(where, t, angles, button, label, phase, class_names, period_s) -> Non
         raise RecordingError(f"{where}: phase[{i}]={phase[i]} is not one of {sorted(valid)}")
 
 
-def check_header_fields(where: str, header: dict) -> None:
-    """Types and bounds of the optional header fields (a wrong type would otherwise be silently
-    coerced, or raise from deep inside the constructor)."""
+HEADER_FIELDS = (
+    "source",
+    "period_s",
+    "class_names",
+    "calibration",
+    "dropped_bytes",
+    "dropped_records",
+    "meta",
+)
+"""The header fields every ``.npz`` recording has carried since version 1 (``gaps`` came later)."""
+
+
+def check_header_fields(where: str, header: dict, *, complete: bool = False) -> None:
+    """Types and bounds of the header fields (a wrong type would otherwise be silently coerced, or
+    raise from deep inside the constructor); with ``complete``, every one of
+    :data:`HEADER_FIELDS` must be present (a lost ``period_s`` must not fall back to 15 ms)."""
+    if complete:
+        missing = [k for k in HEADER_FIELDS if k not in header]
+        if missing:
+            raise RecordingError(
+                f"{where}: header misses field(s) {', '.join(missing)}; every recording file "
+                f"carries them (a damaged header?)"
+            )
     names = header.get("class_names", [])
     if not isinstance(names, list) or not all(isinstance(c, str) for c in names):
         raise RecordingError(
@@ -475,7 +495,7 @@ def load_recording(path: str | os.PathLike) -> Recording:
             raise RecordingError(
                 f"{where}: array {k!r} must have shape ({n},), got {arrays[k].shape}"
             )
-    check_header_fields(where, header)
+    check_header_fields(where, header, complete=True)
     gaps = header_gaps(where, header)
     try:
         calibration = Calibration.from_dict(

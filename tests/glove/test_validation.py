@@ -347,3 +347,20 @@ def test_byte_flipped_partial_headers_recover_or_are_one_recording_error(tmp_pat
         where=str(folder),
     )
     assert refused > 100
+
+
+@pytest.mark.parametrize("field", ["period_s", "calibration", "class_names", "meta"])
+def test_a_recording_header_that_lost_a_field_is_refused_not_defaulted(tmp_path, field):
+    # a lost period_s fell back to 15 ms, a lost class_names dropped every label's meaning
+    good = simple_recording(6).save(tmp_path / "good.npz")
+    with np.load(good) as z:
+        header = json.loads(z["header"].tobytes())
+    del header["sha256"], header[field]
+    path = tmp_path / "lost.npz"
+    _npz_with_header(path, good, json.dumps(header))
+    with pytest.raises(RecordingError) as info:
+        load_recording(path)
+    assert str(info.value) == (
+        f"{path}: header misses field(s) {field}; every recording file carries them "
+        f"(a damaged header?)"
+    )
