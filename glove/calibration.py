@@ -34,6 +34,13 @@ RAW_MIN = 1
 RAW_MAX = 255
 
 
+# One count is never more than a full turn; at 360 deg/count the 255 counts span 91 800 deg, so an
+# offset beyond 1e5 deg puts every count outside any joint. A finite 1e308 gain passed the finite
+# check and overflowed the angles to inf.
+MAX_GAIN_DEG_PER_COUNT = 360.0
+MAX_OFFSET_DEG = 1e5
+
+
 def _vector(name: str, values: object) -> np.ndarray:
     try:
         arr = np.array(values, dtype=np.float64)
@@ -48,6 +55,13 @@ def _vector(name: str, values: object) -> np.ndarray:
     if not np.all(np.isfinite(arr)):
         bad = int(np.flatnonzero(~np.isfinite(arr))[0])
         raise CalibrationError(f"calibration {name}[{bad}] is {arr[bad]}; values must be finite")
+    bound = MAX_GAIN_DEG_PER_COUNT if name == "gain_deg_per_count" else MAX_OFFSET_DEG
+    if np.any(np.abs(arr) > bound):
+        bad = int(np.flatnonzero(np.abs(arr) > bound)[0])
+        raise CalibrationError(
+            f"calibration {name}[{bad}] is {float(arr[bad])!r}; "
+            f"expected at most {bound:g} in magnitude"
+        )
     arr.setflags(write=False)
     return arr
 

@@ -140,3 +140,22 @@ def test_byte_flipped_calibration_files_load_or_are_one_calibration_error(tmp_pa
         good.read_bytes(), Calibration.load, CalibrationError, tmp_path / "c.json", n=300, seed=4
     )
     assert refused == 300  # the digest catches every flip that still parses
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "bound"),
+    [
+        ("gain_deg_per_count", 1e308, "360"),
+        ("gain_deg_per_count", -361.0, "360"),
+        ("offset_deg", 2e5, "100000"),
+    ],
+)
+def test_a_finite_but_absurd_gain_or_offset_is_refused(field, value, bound):
+    args = {"gain_deg_per_count": np.ones(N_SENSORS), "offset_deg": np.zeros(N_SENSORS)}
+    args[field] = args[field].copy()
+    args[field][4] = value
+    with pytest.raises(CalibrationError) as info:
+        Calibration(**args)
+    assert str(info.value) == (
+        f"calibration {field}[4] is {value!r}; expected at most {bound} in magnitude"
+    )
