@@ -364,3 +364,35 @@ def test_a_recording_header_that_lost_a_field_is_refused_not_defaulted(tmp_path,
         f"{path}: header misses field(s) {field}; every recording file carries them "
         f"(a damaged header?)"
     )
+
+
+# --- the campaign's cases, one by one (issue 18) ------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("field", "text", "message"),
+    [
+        ("meta", "9" * 4400, "not JSON (integer 99999999999999999999... beyond ±2**63)"),
+        ("period_s", "1" * 401, "not JSON (integer 11111111111111111111... beyond ±2**63)"),
+        ("class_names", "5", "header class_names must be a list of strings, got 5"),
+        ("dropped_bytes", "Infinity", "not JSON (Infinity is not a JSON number)"),
+        ("source", '"\\ud800"', "holds a lone surrogate"),
+    ],
+)
+def test_the_campaigns_csv_headers_are_one_error_each(tmp_path, field, text, message):
+    good = save_csv(simple_recording(4), tmp_path / "good.csv")
+    line, _, rest = good.read_bytes().decode("utf-8").partition("\n")
+    path = tmp_path / "c.csv"
+    path.write_bytes(("# " + _with_field(json.loads(line[1:]), field, text) + "\n" + rest).encode())
+    with pytest.raises(RecordingError) as info:
+        load_csv(path)
+    assert str(info.value).startswith(f"{path}, line 1: ") and message in str(info.value)
+
+
+@pytest.mark.parametrize("text", ["9" * 4400, "1" * 401, "1e400"])
+def test_the_campaigns_calibration_gains_are_one_error_each(tmp_path, text):
+    d = Calibration.default().to_dict()
+    path = tmp_path / "c.json"
+    path.write_text(_with_field(d, "gain_deg_per_count", "[" + ", ".join([text] * 22) + "]"))
+    with pytest.raises(CalibrationError, match=rf"^{path}: not a JSON calibration file \("):
+        Calibration.load(path)
