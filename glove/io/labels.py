@@ -29,6 +29,7 @@ import numpy as np
 
 from glove.errors import RecordingError
 from glove.io.recording import META_NONGESTURE_CLASSES, NO_LABEL, Phase, Recording
+from glove.validation import read_regular_file
 
 __all__ = ["Interval", "LabelReport", "apply_intervals", "load_intervals"]
 
@@ -66,11 +67,12 @@ def load_intervals(path: str | os.PathLike) -> list[Interval]:
             line and what was expected; overlapping intervals, naming both lines.
     """
     path = Path(path)
+    if not path.exists():
+        raise RecordingError(f"{path}: no such intervals file")
+    raw = read_regular_file(path, str(path), RecordingError, max_bytes=2**28)  # a FIFO would hang
     try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise RecordingError(f"{path}: no such intervals file") from None
-    except (OSError, UnicodeDecodeError) as exc:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
         raise RecordingError(f"{path}: cannot read the intervals file ({exc})") from None
     out: list[Interval] = []
     first = True

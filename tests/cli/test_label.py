@@ -107,3 +107,23 @@ def test_an_existing_output_is_kept_unless_forced(session, tmp_path, capsys):
     assert "file exists" in capsys.readouterr().err and out.read_bytes() == b"keep me"
     assert main([*argv, "--out", str(out), "--force", "--nongesture", "G3"]) == 0
     assert load_recording(out).meta["nongesture_classes"] == ["G3"]
+
+
+def test_a_fifo_given_as_the_intervals_exits_2_without_hanging(tmp_path, capsys):
+    import os
+
+    from tests.support.glove_fixtures import simple_recording
+
+    rec = simple_recording(20).save(tmp_path / "r.npz")
+    os.mkfifo(tmp_path / "iv.csv")
+    argv = [
+        "label",
+        str(rec),
+        "--intervals",
+        str(tmp_path / "iv.csv"),
+        "--out",
+        str(tmp_path / "o"),
+    ]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "iv.csv: is not a regular file (a FIFO" in err
