@@ -143,7 +143,7 @@ def loads_json(
         fail(str(exc)[:200])
     bad = _check_strings(doc)
     if bad is not None:
-        fail(f"string {printable(bad, 40)} holds a lone surrogate, expected Unicode text")
+        fail(f"string '{printable(bad, 40)}' holds a lone surrogate, expected Unicode text")
     return doc
 
 
@@ -182,13 +182,10 @@ def _kind(v: object) -> str:
     if isinstance(v, bool):
         return "a boolean"
     if isinstance(v, str):
-        return f"the string {printable(v, 40)!r}"
+        return f"the string '{printable(v, 40)}'"
     if isinstance(v, (int, float)):
         return repr(v)[:40]
     return f"a JSON {type(v).__name__}"
-
-
-_MISSING = object()
 
 
 def _get(doc: dict, field: str, where: str, error: type[Exception], required: bool, default: Any):
@@ -196,7 +193,7 @@ def _get(doc: dict, field: str, where: str, error: type[Exception], required: bo
         return doc[field]
     if required:
         raise error(f"{where}: missing field {field!r}")
-    return default if default is not None else _MISSING
+    return default
 
 
 def require_int(
@@ -272,10 +269,10 @@ def check_text(
     if len(v) > max_len:
         raise error(f"{where}: {field} is {len(v)} characters long, expected at most {max_len}")
     if not _is_surrogate_free(v):
-        raise error(f"{where}: {field} {printable(v, 40)!r} holds a lone surrogate")
+        raise error(f"{where}: {field} '{printable(v, 40)}' holds a lone surrogate")
     if not control_ok and _ONE_LINE_UNSAFE.search(v):
         raise error(
-            f"{where}: {field} {printable(v, 40)!r} holds a control character, "
+            f"{where}: {field} '{printable(v, 40)}' holds a control character, "
             f"expected printable text"
         )
 

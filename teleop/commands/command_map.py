@@ -288,7 +288,7 @@ class CommandMap:
             raise CommandError(f"{where}: {exc}") from None
         bad = lone_surrogate(data)
         if bad is not None:
-            raise CommandError(f"{where}: the string {printable(bad, 40)!r} holds a lone surrogate")
+            raise CommandError(f"{where}: the string '{printable(bad, 40)}' holds a lone surrogate")
         return cls.from_dict(data, source=f"command map {path}")
 
     def to_json(self, path: str | os.PathLike) -> None:

@@ -134,14 +134,14 @@ def test_printable_never_lets_a_control_character_or_surrogate_through(s):
 
 
 def test_field_readers_name_the_field_and_what_was_expected():
-    doc = {"n": True, "x": 1e308 * 10 if False else "1", "s": "a\x1bb", "l": [], "i": 2**40}
+    doc = {"n": True, "x": "1", "s": "a\x1bb", "l": [], "i": 2**40}
     with pytest.raises(GloveError, match=r"^f: n is a boolean, expected an integer 0 to 9$"):
         require_int(doc, "n", "f", GloveError, lo=0, hi=9)
     with pytest.raises(GloveError, match=r"^f: i is 1099511627776, expected an integer 0 to 9$"):
         require_int(doc, "i", "f", GloveError, lo=0, hi=9)
     with pytest.raises(GloveError, match=r"f: x is the string '1', expected a finite number in"):
         require_float(doc, "x", "f", GloveError, lo=0, hi=1)
-    with pytest.raises(GloveError, match=r"f: s 'a\\\\x1bb' holds a control character"):
+    with pytest.raises(GloveError, match=r"f: s 'a\\x1bb' holds a control character"):
         require_str(doc, "s", "f", GloveError)
     with pytest.raises(GloveError, match=r"^f: l is empty, expected at least one element$"):
         require_list(doc, "l", "f", GloveError, non_empty=True)
