@@ -12,8 +12,11 @@ the format's own module.
 from __future__ import annotations
 
 import enum
+import hashlib
 import json
+import logging
 import os
+import re
 import struct
 import tokenize
 import zipfile
@@ -26,8 +29,12 @@ from typing import Any, NoReturn
 import numpy as np
 
 from glove.atomic import atomic_write
+from glove.validation import DIGEST_FIELD, check_regular_file, loads_json
+
+logger = logging.getLogger(__name__)
 
 HEADER_MEMBER = "header"
+
 FORMAT_MEMBER = "format"
 VERSION_MEMBER = "version"
 
@@ -77,6 +84,11 @@ class ArchiveSpec:
         optional: members a file may hold; any other member is refused.
         compressed: write with ``np.savez_compressed`` (else ``np.savez``).
         header: where the format name and version live.
+        max_bytes: the largest total uncompressed size of the members (1 GiB: 70 hours of a
+            recording with raw counts); a larger archive (a zip bomb) is refused before anything
+            is decompressed.
+        digest: write a SHA-256 content digest in the JSON header and check it on reading (a file
+            without one, written before digests, loads with a warning).
     """
 
     name: str
@@ -86,6 +98,8 @@ class ArchiveSpec:
     optional: tuple[str, ...] = ()
     compressed: bool = True
     header: HeaderStyle = HeaderStyle.JSON
+    max_bytes: int = 2**30
+    digest: bool = True
 
     @property
     def header_members(self) -> tuple[str, ...]:
@@ -141,12 +155,20 @@ def _sniff(magic: bytes) -> str | None:
     return "not a zip archive"
 
 
-def read_archive(path: str | os.PathLike, spec: ArchiveSpec, error: type[Exception]) -> Archive:
-    """Read ``path`` as ``spec``; every problem raises ``error("<path>: <what was expected>")``.
-
-    Checks, in order: the file exists and is a file; it is a zip archive; every member loads without
-    pickle; the header names ``spec.name`` and holds exactly the integer ``spec.version`` (``true``,
-    ``1.0`` and ``"1"`` are refused); every required member is present and no unknown one is.
+def read_npz(
+    path: str | os.PathLike,
+    error: type[Exception],
+    *,
+    noun: str,
+    max_bytes: int,
+    unreadable: str | None = None,
+) -> dict[str, np.ndarray]:
+    """Every member of the ``.npz`` file ``path``, safely: a regular file (a FIFO would block), a
+    zip archive whose members declare at most ``max_bytes`` uncompressed (checked before anything
+    is inflated), no pickle, every member a ``.npy`` array. Any problem is
+    ``error("<path>: <what>")``; ``noun`` names the file in messages (``"episode"``), and
+    ``unreadable`` the phrase of a damaged file (default ``"not a readable .npz <noun>"``).
+    :func:`read_archive` reads through it; a format with its own header scheme may too.
     """
     path = Path(path)
     where = str(path)
@@ -155,10 +177,11 @@ def read_archive(path: str | os.PathLike, spec: ArchiveSpec, error: type[Excepti
         raise error(f"{where}: {what}")
 
     if not path.exists():
-        fail(f"no such {spec.noun} file")
+        fail(f"no such {noun} file")
     if path.is_dir():
-        fail(f"is a folder, expected a {spec.noun} file (.npz)")
-    unreadable = f"not a readable .npz {spec.noun}"
+        fail(f"is a folder, expected a {noun} file (.npz)")
+    check_regular_file(path, where, error)
+    unreadable = unreadable or f"not a readable .npz {noun}"
     try:
         with open(path, "rb") as f:
             why = _sniff(f.read(6))
@@ -166,6 +189,7 @@ def read_archive(path: str | os.PathLike, spec: ArchiveSpec, error: type[Excepti
         fail(f"cannot be read ({exc})")
     if why is not None:
         fail(f"{unreadable} ({why})")
+    _check_sizes(path, noun, max_bytes, unreadable, fail)
     try:
         with np.load(path, allow_pickle=False) as z:
             arrays = {k: z[k] for k in z.files}
@@ -180,7 +204,24 @@ def read_archive(path: str | os.PathLike, spec: ArchiveSpec, error: type[Excepti
             fail(f"{unreadable} (member {k!r} is not a .npy array)")
         if v.dtype.kind == "U" and not _valid_code_points(v):
             fail(f"{unreadable} (member {k!r} holds characters beyond U+10FFFF)")
-    header = _read_header(arrays, spec, fail)
+    return arrays
+
+
+def read_archive(path: str | os.PathLike, spec: ArchiveSpec, error: type[Exception]) -> Archive:
+    """Read ``path`` as ``spec``; every problem raises ``error("<path>: <what was expected>")``.
+
+    Checks, in order: the file exists and is a file; it is a zip archive; every member loads without
+    pickle; the header names ``spec.name`` and holds exactly the integer ``spec.version`` (``true``,
+    ``1.0`` and ``"1"`` are refused); every required member is present and no unknown one is.
+    """
+    path = Path(path)
+    where = str(path)
+
+    def fail(what: str) -> NoReturn:
+        raise error(f"{where}: {what}")
+
+    arrays = read_npz(path, error, noun=spec.noun, max_bytes=spec.max_bytes)
+    header = _read_header(arrays, spec, fail, where, error)
     known = set(spec.header_members) | set(spec.required) | set(spec.optional)
     missing = [k for k in spec.required if k not in arrays]
     if missing:
@@ -194,7 +235,75 @@ def read_archive(path: str | os.PathLike, spec: ArchiveSpec, error: type[Excepti
         )
     for k in spec.header_members:
         del arrays[k]
+    if spec.digest and spec.header is HeaderStyle.JSON:
+        _check_digest(header, arrays, spec, where, fail)
     return Archive(where, header, arrays, spec, error)
+
+
+_HEX64 = re.compile(r"[0-9a-f]{64}")
+
+
+def content_digest(fields: Mapping[str, Any], arrays: Mapping[str, Any]) -> str:
+    """The SHA-256 of a file's content: its header fields (but the digest itself) as canonical
+    JSON, then every member's name, dtype, shape and bytes, by name. A value changed anywhere
+    after writing (a flipped byte under a recomputed CRC, an edited header) changes it."""
+    h = hashlib.sha256()
+    plain = json.loads(json.dumps({k: v for k, v in fields.items() if k != DIGEST_FIELD}))
+    h.update(json.dumps(plain, sort_keys=True, separators=(",", ":")).encode("utf-8"))
+    for name in sorted(arrays):
+        a = np.asarray(arrays[name])
+        h.update(f"\0{name}\0{a.dtype.str}\0{a.shape}\0".encode())
+        h.update(np.ascontiguousarray(a).tobytes())
+    return h.hexdigest()
+
+
+def _check_digest(
+    header: dict[str, Any],
+    arrays: dict[str, np.ndarray],
+    spec: ArchiveSpec,
+    where: str,
+    fail: Callable[[str], NoReturn],
+) -> None:
+    want = header.get(DIGEST_FIELD)
+    if want is None:
+        logger.warning(
+            "%s: no content digest (a %s written before digests); loaded unchecked",
+            where,
+            spec.noun,
+        )
+        return
+    if not isinstance(want, str) or not _HEX64.fullmatch(want):
+        fail(f"header {DIGEST_FIELD} is {want!r:.80}, expected 64 lowercase hex digits")
+    got = content_digest(header, arrays)
+    if got != want:
+        fail(
+            f"content does not match its SHA-256 digest (header {want[:16]}..., content "
+            f"{got[:16]}...): the file was changed after it was written"
+        )
+
+
+# More members than any format has is a damaged (or hostile) archive.
+_MAX_MEMBERS = 256
+
+
+def _check_sizes(
+    path: Path, noun: str, max_bytes: int, unreadable: str, fail: Callable[[str], NoReturn]
+) -> None:
+    """Refuse an archive whose members declare more than ``max_bytes`` uncompressed, before
+    decompressing any (zipfile never inflates a member past its declared size)."""
+    try:
+        with zipfile.ZipFile(path) as z:
+            infos = z.infolist()
+    except _READ_ERRORS as exc:
+        fail(f"{unreadable} ({_short(exc)})")
+    if len(infos) > _MAX_MEMBERS:
+        fail(f"{unreadable} ({len(infos)} members, expected at most {_MAX_MEMBERS})")
+    total = sum(i.file_size for i in infos)
+    if total > max_bytes:
+        fail(
+            f"members would decompress to {total} bytes, expected at most {max_bytes} "
+            f"(a {noun} file is never that large; refused before decompressing)"
+        )
 
 
 def _valid_code_points(a: np.ndarray) -> bool:
@@ -209,7 +318,11 @@ def _short(exc: BaseException) -> str:
 
 
 def _read_header(
-    arrays: dict[str, np.ndarray], spec: ArchiveSpec, fail: Callable[[str], NoReturn]
+    arrays: dict[str, np.ndarray],
+    spec: ArchiveSpec,
+    fail: Callable[[str], NoReturn],
+    where: str,
+    error: type[Exception],
 ) -> dict[str, Any]:
     if spec.header is HeaderStyle.JSON:
         if HEADER_MEMBER not in arrays:
@@ -217,10 +330,7 @@ def _read_header(
         raw = arrays[HEADER_MEMBER]
         if raw.dtype != np.uint8 or raw.ndim != 1:
             fail(f"header must be UTF-8 JSON bytes (1-D uint8), got {raw.dtype} {raw.shape}")
-        try:
-            header = json.loads(raw.tobytes().decode("utf-8"))
-        except (UnicodeDecodeError, json.JSONDecodeError, RecursionError) as exc:
-            fail(f"header is not UTF-8 JSON ({_short(exc)})")
+        header = loads_json(raw.tobytes(), where, error, refusal="header is not UTF-8 JSON")
         if not isinstance(header, dict):
             fail(
                 f"header is a JSON {type(header).__name__}, expected an object naming {spec.name!r}"
@@ -280,7 +390,9 @@ def write_archive(
                 raise ValueError(f"{spec.name}: header {k} {v!r} contradicts the spec")
             fields[k] = v
         try:
-            text = json.dumps(fields)
+            if spec.digest:
+                fields[DIGEST_FIELD] = content_digest(fields, arrays)
+            text = json.dumps(fields, allow_nan=False)
         except (TypeError, ValueError) as exc:
             raise error(f"{path}: {spec.noun} header is not JSON-serialisable ({exc})") from None
         members[HEADER_MEMBER] = np.frombuffer(text.encode("utf-8"), dtype=np.uint8)

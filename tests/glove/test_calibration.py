@@ -104,3 +104,58 @@ def test_a_calibration_file_nested_too_deeply_is_one_error(tmp_path):
     with pytest.raises(CalibrationError) as info:
         Calibration.load(p)
     assert str(info.value) == f"{p}: not a JSON calibration file (nested too deeply)"
+
+
+def test_a_saved_calibration_carries_its_digest_and_an_edited_value_is_refused(tmp_path):
+    import json
+
+    p = tmp_path / "c.json"
+    cal = Calibration.default()
+    cal.save(p)
+    d = json.loads(p.read_text())
+    assert len(d["sha256"]) == 64 and Calibration.load(p) == cal
+    d["offset_deg"][3] += 1.0  # valid JSON, a valid calibration: only the digest tells
+    p.write_text(json.dumps(d))
+    with pytest.raises(CalibrationError) as info:
+        Calibration.load(p)
+    assert str(info.value).startswith(f"{p}: content does not match its SHA-256 digest")
+
+
+def test_a_calibration_written_before_digests_loads_with_a_warning(tmp_path, caplog):
+    import json
+
+    p = tmp_path / "old.json"
+    p.write_text(json.dumps(Calibration.default().to_dict()))
+    with caplog.at_level("WARNING", logger="glove.calibration"):
+        assert Calibration.load(p) == Calibration.default()
+    assert f"{p}: no content digest (written before digests); loaded unchecked" in caplog.text
+
+
+def test_byte_flipped_calibration_files_load_or_are_one_calibration_error(tmp_path):
+    from tests.support.glove_fixtures import assert_flips_are_refused
+
+    good = tmp_path / "good.json"
+    Calibration.default().save(good)
+    refused = assert_flips_are_refused(
+        good.read_bytes(), Calibration.load, CalibrationError, tmp_path / "c.json", n=300, seed=4
+    )
+    assert refused == 300  # the digest catches every flip that still parses
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "bound"),
+    [
+        ("gain_deg_per_count", 1e308, "360"),
+        ("gain_deg_per_count", -361.0, "360"),
+        ("offset_deg", 2e5, "100000"),
+    ],
+)
+def test_a_finite_but_absurd_gain_or_offset_is_refused(field, value, bound):
+    args = {"gain_deg_per_count": np.ones(N_SENSORS), "offset_deg": np.zeros(N_SENSORS)}
+    args[field] = args[field].copy()
+    args[field][4] = value
+    with pytest.raises(CalibrationError) as info:
+        Calibration(**args)
+    assert str(info.value) == (
+        f"calibration {field}[4] is {value!r}; expected at most {bound} in magnitude"
+    )

@@ -4,6 +4,7 @@ a small recording, and damaged copies of a file for the file-format tests."""
 from __future__ import annotations
 
 import io
+import json
 import zipfile
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -68,7 +69,11 @@ def recordings(draw, max_n: int = 25, with_raw: bool | None = None) -> Recording
         dropped_bytes=draw(st.integers(0, 10**9)),
         dropped_records=draw(st.integers(0, 10**6)),
         meta=draw(
-            st.dictionaries(st.text(max_size=5), st.integers() | st.text(max_size=5), max_size=3)
+            st.dictionaries(
+                st.text(max_size=5),
+                st.integers(-(2**63) + 1, 2**63 - 1) | st.text(max_size=5),
+                max_size=3,
+            )
         ),
         gaps=draw(st.none() | stream_gaps),
     )
@@ -179,4 +184,62 @@ def assert_damage_is_refused(
             refused += 1
         except Exception as exc:  # noqa: BLE001 - the point: nothing else may escape
             raise AssertionError(f"{what}: {type(exc).__name__}: {exc}") from exc
+    return refused
+
+
+def assert_same_file_but_its_digest(new: Path, old: Path) -> None:
+    """``new`` is ``old`` (written before content digests) plus its SHA-256 digest: the same
+    members bit for bit, the same header text with ``"sha256"`` appended, and the digest right."""
+    from glove.io.archive import content_digest
+
+    with np.load(new) as a, np.load(old) as b:
+        assert sorted(a.files) == sorted(b.files)
+        new_arrays = {k: a[k] for k in a.files}
+        old_arrays = {k: b[k] for k in b.files}
+    old_text = old_arrays.pop("header").tobytes()
+    header = json.loads(new_arrays.pop("header").tobytes())
+    for k, v in old_arrays.items():
+        assert new_arrays[k].dtype == v.dtype and new_arrays[k].tobytes() == v.tobytes(), k
+    digest = content_digest(header, new_arrays)
+    assert header.pop("sha256") == digest
+    expected = old_text[:-1] + b', "sha256": "' + digest.encode() + b'"}'
+    with np.load(new) as a:
+        assert a["header"].tobytes() == expected
+
+
+def flipped_bytes(data: bytes, n: int, *, seed: int) -> Iterator[bytes]:
+    """``n`` seeded mutants of a text file's bytes, one to three bits flipped in each."""
+    rng = np.random.default_rng(seed)
+    for _ in range(n):
+        b = bytearray(data)
+        for _ in range(int(rng.integers(1, 4))):
+            b[int(rng.integers(0, len(b)))] ^= 1 << int(rng.integers(0, 8))
+        yield bytes(b)
+
+
+def assert_flips_are_refused(
+    data: bytes,
+    load: Callable[[Path], object],
+    error: type[Exception] | tuple[type[Exception], ...],
+    path: Path,
+    *,
+    n: int,
+    seed: int,
+    where: str | None = None,
+) -> int:
+    """Load every byte-flipped mutant of ``data`` written to ``path``: each loads or raises
+    ``error`` on one line naming the file (starting with ``where`` when given). Returns how many
+    were refused; any other exception fails the test."""
+    refused = 0
+    for mutant in flipped_bytes(data, n, seed=seed):
+        path.write_bytes(mutant)
+        try:
+            load(path)
+        except error as exc:
+            msg = str(exc)
+            named = msg.startswith(where) if where else str(path) in msg
+            assert named and "\n" not in msg, msg
+            refused += 1
+        except Exception as exc:  # noqa: BLE001 - the point: nothing else may escape
+            raise AssertionError(f"{mutant!r:.300}: {type(exc).__name__}: {exc}") from exc
     return refused
