@@ -39,6 +39,7 @@ from teleop.session.config import (
 )
 from teleop.session.feed import FeedEnd, GloveFeed
 from teleop.session.protocols import GestureSpotter, SessionRecorder
+from teleop.session.rate_guard import GloveRateGuard
 from teleop.session.result import SessionResult, halt_figures
 
 __all__ = ["Session"]
@@ -191,6 +192,8 @@ class _Run:
         self.error: str | None = None
         self.halt: dict[str, float | None] | None = None
         self.wall_last: float | None = None
+        self.rate_guard = GloveRateGuard()
+        """A live glove faster than its period is refused (GLOVE_LOST)."""
         self.resume_within_s = session.config.resume_within_s
         self.waiting_since: float | None = None
         """Session time of the fault stop the session is waiting to resume from, else None."""
@@ -424,6 +427,10 @@ class _Run:
                 if self.timed_out(s, wall_s=item.wall_s):
                     return
             if self.gave_up(s):
+                return
+            too_fast = self.rate_guard.check(s, item.wall_s)
+            if too_fast is not None:
+                self.lost(SessionError(f"glove sample {self.n}: {too_fast}"), wall_s=item.wall_s)
                 return
             self.wall_last = item.wall_s
             self.take(value, s)

@@ -195,8 +195,14 @@ def test_a_serial_glove_lost_mid_session_fails_with_exit_1_and_keeps_its_results
 
 
 def test_sigterm_ends_a_serial_session_with_the_arm_stopped_and_every_output_written(
-    files, tmp_path, capsys
+    files, tmp_path, capsys, monkeypatch
 ):
+    import teleop.session.session as session_mod
+    from teleop.session.rate_guard import GloveRateGuard
+
+    # the unpaced emulator is a glove far faster than its period, which a live session refuses
+    # after about 2.5 s of its clock (tests/teleop/test_watchdog.py); here it must stream on
+    monkeypatch.setattr(session_mod, "GloveRateGuard", lambda: GloveRateGuard(slack_s=1e9))
     out, rrd = tmp_path / "term.json", tmp_path / "term.rrd"
     stop = threading.Event()
 

@@ -141,13 +141,15 @@ class _ScriptedFeed:
     except sample ``late_index``, which the reader thread could queue only ``late_s`` after it was
     due (a starved thread); ``get`` advances the clock as a real wait would."""
 
-    def __init__(self, clock, times, late_index, late_s):
+    def __init__(self, clock, times, late_index, late_s, *, speed=1.0, stall_s=0.0):
         from teleop.session.feed import FeedEnd, FeedItem
 
         self.clock, self.FeedItem, self.end = clock, FeedItem, FeedEnd.END
         t0 = clock.now
-        arrive = [t0 + t for t in times]
+        arrive = [t0 + t / speed for t in times]  # speed 2: a glove twice as fast as its period
         arrive[late_index:] = [a + late_s for a in arrive[late_index:]]
+        # stall_s: the reader queued nothing for the first stall_s, then the backlog at once
+        arrive = [max(a, t0 + stall_s) for a in arrive]
         self.items = [
             (a, GloveSample(t, np.zeros(N_SENSORS), True))
             for a, t in zip(arrive, times, strict=True)
@@ -372,3 +374,52 @@ def test_a_live_glove_that_pauses_resumes_on_a_held_stop_its_clock_moved_on():
     assert result.glove_losses and all(g["resumed_s"] is not None for g in result.glove_losses)
     # the session clock went on through the pause: the samples after it are not behind the loop
     assert result.sim_s >= 3.0 + 0.3 - 0.1
+
+
+def _scripted_session(monkeypatch, times, **feed):
+    import teleop.session.session as session_mod
+
+    class Clock:
+        now = 1000.0
+
+    clock = Clock()
+    monkeypatch.setattr(
+        session_mod, "GloveFeed", lambda source: _ScriptedFeed(clock, times, 0, 0.0, **feed)
+    )
+    monkeypatch.setattr(session_mod.time, "monotonic", lambda: clock.now)
+    return _session(Samples([]), live=True).run()
+
+
+def test_a_live_glove_twice_as_fast_as_its_period_is_refused_and_the_arm_stops(monkeypatch):
+    """Its records come every 7.5 ms of wall time, stamped 15 ms apart: the session would run at
+    2x real time. Refused early in the second window of session time (2.5 s, 1.25 s of wall)."""
+    result = _scripted_session(monkeypatch, _held(400), speed=2.0)
+    assert result.ended_by == EndReason.GLOVE_LOST.value
+    assert "faster than its period" in result.error and "2.00x" in result.error
+    assert 2.4 <= result.samples * SAMPLE_PERIOD_S <= 2.6
+
+
+def test_the_refusal_stops_a_jogging_arm_as_a_lost_glove_does(monkeypatch):
+    """With a 0.5 s window the refusal comes mid-jog (before the X+ jog meets the workspace's
+    edge): the halt is the fault stop's, within its targets."""
+    import teleop.session.session as session_mod
+    from teleop.session.rate_guard import GloveRateGuard
+
+    monkeypatch.setattr(session_mod, "GloveRateGuard", lambda: GloveRateGuard(0.5, 0.1))
+    result = _scripted_session(monkeypatch, _held(400), speed=2.0)
+    assert result.ended_by == EndReason.GLOVE_LOST.value and result.samples < 60
+    assert result.statuses_seen[-1] == "GLOVE_LOST"
+    _assert_halt_within_targets(result)
+
+
+@pytest.mark.parametrize(
+    "feed",
+    [{"speed": 1.0}, {"speed": 1.1}, {"stall_s": 1.2}, {"stall_s": 1.2, "speed": 1.05}],
+    ids=["on time", "10 % fast", "a 1.2 s stall, then the backlog", "stall and 5 % fast"],
+)
+def test_a_live_glove_at_its_period_is_never_refused_whatever_its_latency(monkeypatch, feed):
+    """The reader starved for 1.2 s at the start, then everything at once: the clocks' offsets
+    jump, but no window gains more than the slack on the one before."""
+    result = _scripted_session(monkeypatch, _held(400), **feed)
+    assert result.ended_by == "end", result.error
+    assert result.samples == 400
