@@ -20,6 +20,7 @@ from tests.support.glove_fixtures import (
     assert_same_file_but_its_digest,
     simple_recording,
 )
+from tests.support.hostile_json import HOSTILE_JSON
 
 OLD_MODEL = Path(__file__).parent / "data" / "model_v1.npz"
 
@@ -234,27 +235,7 @@ def test_a_spotter_with_an_unloadable_weight_is_never_written(tmp_path):
     assert not (tmp_path / "big.npz").exists()
 
 
-_HOSTILE = [
-    '"BIG"',
-    '"HUGE"',
-    "1e400",
-    "NaN",
-    "-Infinity",
-    '"\\ud800"',
-    '"\\u001b[2J"',
-    "[" * 3000 + "]" * 3000,
-    "null",
-    "true",
-    "-1",
-    "0",
-    "0.5",
-    '"x"',
-    "[]",
-    "{}",
-    '["G1", "G1"]',
-    '["G1", ""]',
-    "[1]",
-]
+_HOSTILE = [*HOSTILE_JSON, '"BIG"', '"HUGE"', '["G1", "G1"]', '["G1", ""]']
 
 
 @settings(max_examples=80, deadline=None)

@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 from teleop.commands.command import Command
 from teleop.commands.command_map import COMMAND_MAP_FORMAT, CommandMap
 from teleop.errors import CommandError, TeleopError
+from tests.support.hostile_json import HOSTILE_JSON
 
 TRANSLATIONS = ["X+", "X-", "Y+", "Y-", "Z+", "Z-"]
 ROTATIONS = ["RX+", "RX-", "RY+", "RY-", "RZ+", "RZ-"]
@@ -313,24 +314,7 @@ def test_byte_flipped_command_maps_load_or_are_one_command_error(tmp_path):
     assert refused > 200
 
 
-_HOSTILE_JSON = st.sampled_from(
-    [
-        "9" * 4400,
-        "1" + "0" * 400,
-        "1e400",
-        "NaN",
-        "-Infinity",
-        '"\\ud800"',
-        '"\\u001b[2J"',
-        "[" * 3000 + "]" * 3000,
-        "null",
-        "5",
-        "[]",
-        "{}",
-        '{"on": "X+"}',
-        '{"on": 1, "off": []}',
-    ]
-)
+_HOSTILE_JSON = st.sampled_from([*HOSTILE_JSON, '{"on": "X+"}', '{"on": 1, "off": []}'])
 
 
 @settings(max_examples=80, deadline=None)
