@@ -224,3 +224,20 @@ def test_every_make_target_the_docs_run_is_in_the_makefile():
         for t in re.findall(r"^(?:\$ )?make ([\w-]+)", b.code, flags=re.M)
     }
     assert len(named) >= 5 and {n for n in named if n[1] not in targets} == set()
+
+
+TEST_REF = re.compile(r"(tests/[\w/]+\.py)::(\w+)")
+
+
+@pytest.mark.parametrize("doc", DOCS, ids=lambda p: p.name)
+def test_every_test_the_docs_name_exists(doc):
+    """A skip reason or a figure's source that names ``tests/FILE.py::test_name`` names a test
+    that is there (a renamed test left README.md pointing at nothing)."""
+    missing = []
+    for path, name in sorted(set(TEST_REF.findall(doc.read_text(encoding="utf-8")))):
+        file = ROOT / path
+        if not file.exists() or not re.search(
+            rf"^\s*(async )?def {name}\b", file.read_text(), re.M
+        ):
+            missing.append(f"{path}::{name}")
+    assert missing == [], f"{doc.relative_to(ROOT)} names tests that do not exist"
