@@ -62,6 +62,17 @@ class FaultCase:
         """Every status the case may end with."""
         return (self.status,) if self.also is None else (self.status, self.also)
 
+    def at(self, held: int) -> FaultCase:
+        """The same fault after ``held`` records instead of :data:`HELD_RECORDS`."""
+
+        def move(v: object) -> object:
+            if isinstance(v, dict):
+                return {held if k == HELD_RECORDS else k: x for k, x in v.items()}
+            return held if v == HELD_RECORDS else v
+
+        kwargs = {k: move(v) for k, v in self.emulator_kwargs.items()}
+        return FaultCase(self.name, self.option, kwargs, self.status, self.also)
+
 
 FAULTS: tuple[FaultCase, ...] = (
     FaultCase("mute", "silent_after", {"silent_after": HELD_RECORDS}, "GLOVE_TIMEOUT"),
@@ -195,12 +206,22 @@ def main(argv: list[str] | None = None) -> int:
     """``python -m tests.support.faults``: run the matrix and print the halt table."""
     ap = argparse.ArgumentParser(prog="python -m tests.support.faults", description=__doc__)
     ap.add_argument("--only", action="append", help="run only this fault (by name); repeatable")
+    ap.add_argument(
+        "--held",
+        type=int,
+        default=HELD_RECORDS,
+        metavar="N",
+        help=f"records of the held jog before the fault (default {HELD_RECORDS}: the last sample "
+        "has an odd index; an even count puts it on the 30 ms grid, whose stop comes 5 ms later)",
+    )
     args = ap.parse_args(argv)
-    cases = [c for c in FAULTS if not args.only or c.name in args.only]
-    outcomes = [run_fault(c) for c in cases]
+    if args.held < 40:
+        ap.error("--held: expected at least 40 records (the jog must reach its speed)")
+    cases = [c.at(args.held) for c in FAULTS if not args.only or c.name in args.only]
+    outcomes = [run_fault(c, held=args.held) for c in cases]
     print(format_table(outcomes))
     print(
-        f"\n{len(outcomes)} faults, held Y+ jog at 0.10 m/s for {HELD_RECORDS} records; "
+        f"\n{len(outcomes)} faults, held Y+ jog at 0.10 m/s for {args.held} records; "
         f"{platform.machine()}, {platform.python_implementation()} {platform.python_version()}"
     )
     bad = [o.case.name for o in outcomes if o.result.ended_by == EndReason.END.value]

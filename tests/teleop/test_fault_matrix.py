@@ -16,7 +16,7 @@ MAX_TRAVEL_M = 0.005
 SETTLED_WITHIN_S = 0.150  # within 0.2 mm of rest, as the watchdog tests define it (servo rebound)
 
 
-def _run_to_the_fault(case: FaultCase):
+def _run_to_the_fault(case: FaultCase, held: int = HELD_RECORDS):
     """``run_fault(case)``, once more if the session stopped before the fault came.
 
     A stop before the emulator's fault is the watchdog seeing a reader thread the scheduler
@@ -24,9 +24,9 @@ def _run_to_the_fault(case: FaultCase):
     the control loop's way): the suite then runs the case a second time instead of failing on the
     scheduler. Both runs stopping early still fails.
     """
-    out = run_fault(case)
-    if sum(out.result.command_samples.values()) < HELD_RECORDS:
-        out = run_fault(case)
+    out = run_fault(case, held=held)
+    if sum(out.result.command_samples.values()) < held:
+        out = run_fault(case, held=held)
     return out
 
 
@@ -52,3 +52,16 @@ def test_a_serial_fault_during_a_held_jog_halts_within_the_targets(case: FaultCa
     assert h["travel_m"] <= MAX_TRAVEL_M
     assert h["wall_latency_s"] is not None and h["wall_latency_s"] < 0.1
     assert case.name in format_table([out])
+
+
+def test_a_silence_after_an_even_indexed_sample_halts_within_the_targets_too():
+    """Samples fall on a 15 ms grid, ticks on 10 ms: after sample 59 (0.885 s) the watchdog's tick
+    is 25 ms later, after sample 60 (0.900 s, on the 30 ms grid) 30 ms later, and the arm goes
+    0.5 mm further (docs/safety.md); both within the targets."""
+    mute = next(c for c in FAULTS if c.name == "mute").at(HELD_RECORDS + 1)
+    out = _run_to_the_fault(mute, held=HELD_RECORDS + 1)
+    assert out.result.command_samples == {"Y+": HELD_RECORDS + 1}
+    assert out.after_last("fault_s") == pytest.approx(0.030, abs=1e-9)
+    assert out.last_target_change_s <= NO_MOTION_AFTER_S + 1e-9
+    assert out.after_last("stop_s") <= STILL_WITHIN_S + 1e-9
+    assert out.halt["travel_m"] <= MAX_TRAVEL_M
