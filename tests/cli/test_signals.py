@@ -3,8 +3,10 @@ subprocesses against the realtime pty emulator: what each ending keeps."""
 
 from __future__ import annotations
 
+import functools
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -43,6 +45,43 @@ def _cli(*args: str) -> subprocess.Popen:
     )
 
 
+class _StoppedBeforeTheSignal(Exception):
+    """The session's watchdog stopped it before the test's signal came: its glove reader was
+    starved on a loaded machine (the known limit in docs/safety.md, issue 18), not what these tests
+    test. Seen in a clean-clone CI run: two cases stopped at 2.5 s, before their signal."""
+
+
+def _retry_a_spurious_stop(test):
+    """Run the test once more, in an emptied ``tmp_path``, if its session stopped on its own
+    before the signal (:class:`_StoppedBeforeTheSignal`); a second such stop fails."""
+
+    @functools.wraps(test)
+    def wrapper(*args, **kwargs):
+        try:
+            return test(*args, **kwargs)
+        except _StoppedBeforeTheSignal as exc:
+            print(f"retried after a spurious stop: {exc}")
+            tmp = kwargs["tmp_path"]
+            for p in tmp.iterdir():
+                shutil.rmtree(p) if p.is_dir() else p.unlink()
+        try:
+            return test(*args, **kwargs)
+        except _StoppedBeforeTheSignal as exc:
+            raise AssertionError(f"the session stopped before the signal twice: {exc}") from None
+
+    return wrapper
+
+
+def _running(proc: subprocess.Popen) -> None:
+    """The CLI still runs; else fail with its stderr (or :class:`_StoppedBeforeTheSignal`)."""
+    if proc.poll() is None:
+        return
+    err = proc.communicate()[1].decode()
+    if "no glove sample for" in err:
+        raise _StoppedBeforeTheSignal(err.strip().splitlines()[-1])
+    raise AssertionError(err)
+
+
 def _await_session(
     emu: CyberGloveEmulator, proc: subprocess.Popen, started: Path | None = None
 ) -> int:
@@ -56,7 +95,7 @@ def _await_session(
     if started is not None:
         first = None
         while True:
-            assert proc.poll() is None, proc.communicate()[1].decode()
+            _running(proc)
             assert time.monotonic() < deadline, "the session never flushed its recording"
             size = started.stat().st_size if started.exists() else None
             if first is None:
@@ -66,7 +105,7 @@ def _await_session(
             time.sleep(0.01)
     target = max(KILL_AT_RECORDS, emu.records_sent + (75 if started is not None else 0))
     while emu.records_sent < target:
-        assert proc.poll() is None, proc.communicate()[1].decode()
+        _running(proc)
         assert time.monotonic() < deadline, "the CLI never read the glove"
         time.sleep(0.005)
     return emu.records_sent
@@ -86,6 +125,7 @@ SIGS = [("SIGINT", "interrupted"), ("SIGTERM", "sigterm"), ("SIGHUP", "sighup")]
 
 
 @pytest.mark.parametrize("name,ended_by", SIGS, ids=[s for s, _ in SIGS])
+@_retry_a_spurious_stop
 def test_run_stopped_by_a_signal_writes_the_json_and_the_final_rrd(model, tmp_path, name, ended_by):
     j, r = tmp_path / "r.json", tmp_path / "r.rrd"
     with CyberGloveEmulator(default_raw(), realtime=True, loop=True) as emu:
@@ -117,6 +157,7 @@ def test_run_stopped_by_a_signal_writes_the_json_and_the_final_rrd(model, tmp_pa
     print(f"{name} after {k} records: {doc['samples']} samples in the json and the .rrd")
 
 
+@_retry_a_spurious_stop
 def test_run_killed_keeps_the_rrd_partial_readable_up_to_its_last_second(model, tmp_path):
     j, r = tmp_path / "r.json", tmp_path / "r.rrd"
     with CyberGloveEmulator(default_raw(), realtime=True, loop=True) as emu:
@@ -148,6 +189,7 @@ def test_run_killed_keeps_the_rrd_partial_readable_up_to_its_last_second(model, 
 @pytest.mark.parametrize(
     "name,stopped_by", [("SIGINT", "interrupt"), ("SIGTERM", "sigterm"), ("SIGHUP", "sighup")]
 )
+@_retry_a_spurious_stop
 def test_record_stopped_by_a_signal_keeps_every_sample(tmp_path, name, stopped_by):
     out, j = tmp_path / "rec.npz", tmp_path / "rec.json"
     with CyberGloveEmulator(default_raw(), realtime=True, loop=True) as emu:
@@ -162,6 +204,7 @@ def test_record_stopped_by_a_signal_keeps_every_sample(tmp_path, name, stopped_b
     assert not Path(f"{out}.partial").exists()
 
 
+@_retry_a_spurious_stop
 def test_record_killed_leaves_a_partial_folder_that_info_recovers(tmp_path):
     out, fixed = tmp_path / "rec.npz", tmp_path / "fixed.npz"
     chunk = 66  # about 1 s of samples (the default is 1000: 15 s)
@@ -222,6 +265,7 @@ takes."""
 
 @pytest.mark.parametrize("gap_s", SECOND_AFTER_S, ids=[f"{g * 1e3:g}ms" for g in SECOND_AFTER_S])
 @pytest.mark.parametrize("first,second", [("SIGINT", "SIGINT"), ("SIGTERM", "SIGINT")])
+@_retry_a_spurious_stop
 def test_a_second_signal_during_the_ending_loses_no_output(model, tmp_path, first, second, gap_s):
     """The first signal ends the session; the second, while the outputs are written, waits for
     them: the .json and the .rrd are complete and nothing is left beside them, whenever the
